@@ -7,7 +7,8 @@ measured in the same run (ratios, not absolute targets).
 Sections:
 
 1. the paper's method (sequential 1 km/h scan from 50 km/h, all eigenvalues
-   at each step) against ``critical_speed`` on the 10-car baseline;
+   at each step, then 0.1 km/h steps in the last interval for the same
+   accuracy) against ``critical_speed`` on the 10-car baseline;
 2. a Figure 6 sweep (car-to-truck yaw damping C_jtf = C_jtm) against a loop
    of the paper's method;
 3. consist length: ``critical_speed`` (method "auto") for 10 … 200 cars,
@@ -54,18 +55,30 @@ def best_of(fn: Callable[[], Any], repeat: int) -> tuple[float, Any]:
     return float(np.median(times)), out
 
 
-def paper_scan(model: rs.LateralModel, start_kmh: float = 50.0, stop_kmh: float = 600.0) -> tuple[float | None, int]:
+def paper_scan(
+    model: rs.LateralModel, start_kmh: float = 50.0, stop_kmh: float = 600.0, fine_kmh: float | None = 0.1
+) -> tuple[float | None, int]:
     """The paper's method: all eigenvalues at 1 km/h steps from 50 km/h
-    until the largest real part is >= 0; the first such speed (1 km/h
-    accuracy) and the number of eigen-solves."""
+    until the largest real part is >= 0.  With ``fine_kmh`` the last step is
+    then scanned again in steps of ``fine_kmh``, so that the method reaches
+    the accuracy of ``critical_speed`` (0.1 km/h).  Returns the first
+    unstable speed found and the number of eigen-solves."""
     solves = 0
     v = start_kmh
     while v <= stop_kmh + 1e-9:
         solves += 1
         if growth_rate(model, rs.ms(v)) >= 0.0:
-            return v, solves
+            break
         v += 1.0
-    return None, solves
+    else:
+        return None, solves
+    if fine_kmh is None or v == start_kmh:
+        return v, solves
+    for w in np.arange(v - 1.0 + fine_kmh, v - 1e-9, fine_kmh):
+        solves += 1
+        if growth_rate(model, rs.ms(w)) >= 0.0:
+            return float(w), solves
+    return v, solves
 
 
 def machine() -> None:
@@ -104,7 +117,7 @@ def section_scan(quick: bool) -> None:
     t_fast, r = best_of(lambda: rs.critical_speed(model), 3 if quick else 7)
     emit(s, "paper_method_s", f"{t_paper:.3f}")
     emit(s, "paper_method_eigensolves", n_paper)
-    emit(s, "paper_method_speed_kmh", f"{v_paper:.0f} (1 km/h steps)")
+    emit(s, "paper_method_speed_kmh", f"{v_paper:.1f} (1 km/h steps, then 0.1 km/h in the last one)")
     emit(s, "railstab_s", f"{t_fast:.4f}")
     emit(s, "railstab_eigensolves", f"{r.eigensolves} {r.eigensolve_counts}")
     emit(s, "railstab_speed_kmh", f"{r.speed_kmh:.2f} (verified bracket {rs.kmh(r.bracket[0]):.2f}-{rs.kmh(r.bracket[1]):.2f})")
@@ -130,7 +143,7 @@ def section_sweep(quick: bool) -> None:
     emit(s, "railstab_sweep_s", f"{t_fast:.2f}")
     emit(s, "railstab_eigensolves_total", sum(r.eigensolves for r in sw.results))
     diffs = [abs(a - b) for a, b in zip(sw.speeds_kmh, speeds) if b is not None and np.isfinite(a)]
-    emit(s, "max_abs_difference_kmh", f"{max(diffs):.2f} (paper method has 1 km/h steps)" if diffs else "n/a")
+    emit(s, "max_abs_difference_kmh", f"{max(diffs):.2f} (the paper's method returns the first unstable 0.1 km/h step)" if diffs else "n/a")
     emit(s, "ratio", f"{t_naive / t_fast:.1f}x")
 
 

@@ -52,7 +52,12 @@ __all__ = [
 ]
 
 DEFAULT_SPEED_RANGE = (50.0 * KMH, 600.0 * KMH)
-DEFAULT_SCAN_STEP = 50.0 * KMH
+DEFAULT_SCAN_STEP = 100.0 * KMH
+#: window guard: a root this close to the axis (1/s) without a confident
+#: partner across a grid interval makes the interval suspect ...
+NEAR_AXIS = 0.1
+#: ... when the interval is longer than this (m/s)
+SPLIT_BELOW = 25.0 * KMH
 # above this condition number of M (1e-4 / machine epsilon) results say M is
 # nearly singular: M⁻¹ then loses more than twelve of its sixteen digits
 ILL_CONDITIONED_MASS = 1e-4 / np.finfo(float).eps
@@ -186,26 +191,31 @@ def critical_speed(
     Dense method (small models)
         1. *Coarse bracket.*  Full eigen-decompositions (with left and
            right eigenvectors) at ``lo`` and on a grid of spacing at most
-           ``scan_step`` (default 50 km/h), stopping at the
-           first point where ``σ >= 0``.  Each gives every root ``s_k`` and
-           its speed derivative ``ds_k/dV = w_kᴴ (dA/dV) v_k / (w_kᴴ v_k)``.
+           ``scan_step`` (default 100 km/h: six intervals of 91.7 km/h over
+           50–600 km/h), stopping at the first point where ``σ >= 0``.
+           Each gives every root ``s_k`` and its speed derivative
+           ``ds_k/dV = w_kᴴ (dA/dV) v_k / (w_kᴴ v_k)``.
         2. *Guard against a narrow unstable window between two stable grid
-           points* ``a < b``: every root's tangent from ``a`` (rising roots)
-           and from ``b`` (falling roots) is extended to ``Re s = 0``, and
-           the roots of ``a`` and ``b`` are paired (nearest predicted
-           positions) and their real parts Hermite-interpolated (values and
-           slopes at both ends).  If a tangent reaches zero, or a Hermite
-           cubic rises above zero, inside ``(a, b)``, the interval is split
-           there and both halves are checked again.  A root whose real part
-           is concave in V on the interval (the shape of a bump) cannot hide
-           an unstable window from its tangent: a concave function lies
-           below its tangents, so the tangent reaches zero before the root
-           does.  What can hide is a window both of whose ends are convex
-           and narrower than the grid; a finer ``scan_step`` guards
-           against it.  The default step is 50 km/h because a coarser one
-           (a quarter of the range) was seen to miss a 45 km/h wide
-           carbody-mode window (Table 2 with ``C_sy = 5000 N·s/m``: unstable
-           from 111 to 156 km/h); the guard alone did not catch it.
+           points* ``a < b`` (:func:`_suspicious`).  The roots of ``a`` and
+           ``b`` are paired (nearest predicted positions); a confidently
+           paired root is judged by the cubic Hermite interpolants of its
+           real part (values and slopes at both ends) in ``u = 1/V`` and in
+           ``V``, an unpaired one by its tangents from ``a`` (rising) and
+           from ``b`` (falling).  A root within ``NEAR_AXIS`` = 0.1 1/s of
+           the axis that has lost its partner (a coalescence between the
+           grid points) makes an interval longer than 25 km/h suspect by
+           itself.  A suspect interval is split and both halves are
+           checked again.  A root whose real part is concave on the
+           interval (the shape of a bump) cannot hide a window from its
+           tangent: a concave function lies below its tangents, so the
+           tangent reaches zero before the root does.  What can still hide
+           is a window narrower than the grid whose root is born and dies
+           between two grid points without either end seeing it.  The
+           guard study of ``benchmarks/README.md`` measured the step: with
+           this guard the 100 km/h grid missed none of 1300 random
+           parameter sets (the earlier, u-only guard on a 137.5 km/h grid
+           missed 14 of the 36 windows of the window-rich family).  A
+           finer ``scan_step`` is slower and safer.
         3. *Newton on the critical root.*  In the bracket ``[a, b]`` the
            root with the largest real part at ``b`` is followed by two-sided
            Rayleigh-functional iteration on ``Q(s)`` (one n×n LU per step,
@@ -239,7 +249,7 @@ def critical_speed(
     tolerance : float
         m/s (default 0.1 km/h).
     scan_step : float
-        Largest spacing of the coarse grid, m/s (default 50 km/h).
+        Largest spacing of the coarse grid, m/s (default 100 km/h).
     method : {"auto", "dense", "sparse"}
         ``"auto"``: dense up to :data:`SPARSE_THRESHOLD_DOF` coordinates
         (about 32 cars), sparse above.
@@ -306,18 +316,25 @@ class _Spectrum:
                 self.slopes = np.where(np.abs(den) > 1e-14 * scale, num / den, np.nan)
                 # eigenvalue condition numbers: first-order error ≈ eps ‖A‖ κ
                 self.condition = np.where(np.abs(den) > 0, scale / np.abs(den), np.inf)
-            self.error = np.finfo(float).eps * np.linalg.norm(A, 2) * self.condition
+            self._A = A  # its 2-norm (an SVD) only if a rounding-error estimate is asked for
             self.right = vr[:n]
             # left vector of Q(s) = M⁻¹ × velocity part of the state left vector
             self.left = model._M_inv.T.conj() @ wl[n:] if hasattr(model, "_M_inv") else None
         else:
             values = scipy.linalg.eigvals(A, check_finite=False)
             self.slopes = np.full(values.size, np.nan + 0j)
-            self.condition = self.error = None
+            self.condition = None
             self.right = self.left = None
         self.values = values
         self.live = ~_neutral_mask(values)
         self.sigma = float(values.real[self.live].max()) if self.live.any() else -math.inf
+
+    def error(self, j: int) -> float | None:
+        """First-order rounding-error estimate ``eps ‖A‖₂ κ_j`` of root ``j``
+        (None without eigenvectors)."""
+        if self.condition is None:
+            return None
+        return float(np.finfo(float).eps * np.linalg.norm(self._A, 2) * self.condition[j])
 
     def top(self) -> int:
         idx = np.flatnonzero(self.live)
@@ -474,10 +491,11 @@ class _DenseSearch:
 
     def _report_spectrum(self, outcome: str, s: _Spectrum) -> _Found:
         j = s.top()
-        if s.error is not None and outcome != "critical" and s.error[j] >= abs(s.values[j].real):
+        error = s.error(j)
+        if error is not None and outcome != "critical" and error >= abs(s.values[j].real):
             self.warnings.append(
                 f"the sign of the deciding root's real part ({s.values[j].real:.2e} 1/s at "
-                f"{kmh(s.speed):.1f} km/h) is within its rounding-error estimate ({s.error[j]:.1e} 1/s): "
+                f"{kmh(s.speed):.1f} km/h) is within its rounding-error estimate ({error:.1e} 1/s): "
                 f"the outcome {outcome!r} cannot be trusted"
             )
         return _Found(outcome, "dense", None, None, s.speed, complex(s.values[j]), s.right[:, j],
@@ -515,31 +533,73 @@ def _hermite_start(a: _Spectrum, b: _Spectrum, j: int) -> float:
     return a.speed + h * (-a.sigma) / (b.sigma - a.sigma) if b.sigma > a.sigma else a.speed + 0.5 * h
 
 
+#: interior sample points of a Hermite cubic on its interval
+_TAU = np.linspace(0.0, 1.0, 65)[1:-1]
+
+
 def _hermite_in_u(va: float, fa: float, da: float, vb: float, fb: float, db: float) -> np.ndarray:
     """Cubic Hermite interpolant of a real part known at speeds ``va < vb``
     (values ``f``, speed derivatives ``d``), in the variable ``u = 1/V``,
-    sampled at 63 interior points; returns ``(speeds, values)``.
+    sampled at the interior points :data:`_TAU`; returns ``(speeds, values)``.
 
     ``u = 1/V`` because the creep forces go as ``1/V``: creep-dominated
     roots are nearly linear in it, so their cubic is exact and their
     tangents never reach zero, where in ``V`` they are strongly convex.
     """
-    ua, ub = 1.0 / va, 1.0 / vb
-    h = ub - ua  # negative: u decreases as V grows
-    # dRe/du = −V² dRe/dV
-    poly = _hermite_poly(fa, -va * va * da * h, fb, -vb * vb * db * h)
-    tau = np.linspace(0, 1, 65)[1:-1]
-    return 1.0 / (ua + tau * h), np.polyval(poly, tau)
+    speeds, values = _hermite_curves(va, vb, np.array([fa]), np.array([da]), np.array([fb]), np.array([db]), "u")
+    return speeds, values[0]
 
 
-def _tangent_zero(v: float, f: float, d: float) -> float:
-    """Where the tangent in ``u = 1/V`` of a real part (value f, speed
-    derivative d at speed v) reaches zero, as a speed (inf if never)."""
-    g = -v * v * d  # dRe/du
-    if not np.isfinite(g) or g == 0:
-        return math.inf
-    u = 1.0 / v - f / g
-    return 1.0 / u if u > 0 else math.inf
+def _hermite_curves(va: float, vb: float, fa, da, fb, db, variable: str) -> tuple[np.ndarray, np.ndarray]:
+    """Cubic Hermite interpolants of several real parts at once (arrays of
+    values ``f`` and speed derivatives ``d`` at ``va`` and ``vb``), in
+    ``u = 1/V`` or in ``V``; returns the sample speeds and one row of
+    values per root."""
+    if variable == "u":
+        ua, ub = 1.0 / va, 1.0 / vb
+        h = ub - ua  # negative: u decreases as V grows
+        speeds = 1.0 / (ua + _TAU * h)
+        d0, d1 = -va * va * da * h, -vb * vb * db * h  # dRe/du = −V² dRe/dV
+    else:
+        h = vb - va
+        speeds = va + _TAU * h
+        d0, d1 = da * h, db * h
+    c3 = 2 * fa - 2 * fb + d0 + d1
+    c2 = -3 * fa + 3 * fb - 2 * d0 - d1
+    t = _TAU[None, :]
+    values = ((c3[:, None] * t + c2[:, None]) * t + d0[:, None]) * t + fa[:, None]
+    return speeds, values
+
+
+def _first_rise(va: float, vb: float, fa, da, fb, db) -> float | None:
+    """The lowest speed in ``(va, vb)`` at which the Hermite cubic of any of
+    the given real parts, in ``u = 1/V`` or in ``V``, is above zero.
+
+    Both variables, because neither is right for every root: creep-dominated
+    roots are nearly linear in ``u``, while carbody modes that rise into a
+    window and fall out of it again are bumps that the cubic in ``u`` can
+    flatten below zero (the guard study in ``benchmarks/README.md``)."""
+    if not len(fa):
+        return None
+    found = []
+    for variable in ("u", "V"):
+        speeds, values = _hermite_curves(va, vb, fa, da, fb, db, variable)
+        hit = np.any(values > 0, axis=0)
+        if hit.any():
+            found.append(float(speeds[np.argmax(hit)]))  # speeds increase along the samples
+    return min(found) if found else None
+
+
+def _tangent_zeros(v: float, f: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Where the tangents of real parts (values ``f``, speed derivatives
+    ``d`` at speed ``v``) reach zero, as speeds, both the tangent in
+    ``u = 1/V`` and the one in ``V`` (inf where one never does)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        g = -v * v * d  # dRe/du
+        u = 1.0 / v - f / g
+        in_u = np.where(np.isfinite(u) & (u > 0), 1.0 / u, np.inf)
+        in_v = np.where(d != 0, v - f / d, np.inf)
+    return np.concatenate([in_u, in_v])
 
 
 def _own_window(a: _Spectrum, b: _Spectrum, j: int, root_s, tol: float) -> float | None:
@@ -553,19 +613,11 @@ def _own_window(a: _Spectrum, b: _Spectrum, j: int, root_s, tol: float) -> float
     if not cand.size or not np.isfinite(predicted):
         return None
     k = cand[np.argmin(np.abs(a.values[cand] - predicted))]
-    speeds, vals = _hermite_in_u(a.speed, a.values[k].real, a.slopes[k].real,
-                                 root_s.speed, root_s.value.real, root_s.slope.real)
-    if vals.max() <= 0:
+    t = _first_rise(a.speed, root_s.speed, np.array([a.values[k].real]), np.array([a.slopes[k].real]),
+                    np.array([root_s.value.real]), np.array([root_s.slope.real]))
+    if t is None:
         return None
-    return float(min(max(speeds[np.argmax(vals > 0)], a.speed + tol), root_s.speed - tol))
-
-
-def _hermite_poly(f0: float, d0: float, f1: float, d1: float) -> np.ndarray:
-    """Coefficients (highest first) in τ ∈ [0, 1] of the cubic with values
-    f0, f1 and derivatives d0, d1 (per unit τ) at the ends."""
-    c3 = 2 * f0 - 2 * f1 + d0 + d1
-    c2 = -3 * f0 + 3 * f1 - 2 * d0 - d1
-    return np.array([c3, c2, d0, f0])
+    return float(min(max(t, a.speed + tol), root_s.speed - tol))
 
 
 def _pairs(a: _Spectrum, b: _Spectrum) -> list[tuple[int, int, bool]]:
@@ -605,45 +657,58 @@ def _suspicious(
     might be unstable although σ < 0 at ``a`` (and, without ``upper``, at
     ``b``) — the window guard of :func:`critical_speed`.
 
-    Roots confidently paired between ``a`` and ``b`` are judged by the cubic
-    Hermite interpolant of their real part; the others by their tangents:
-    a window needs a root rising into zero from ``a`` before one falls out
-    of it towards ``b``.  Both work in ``u = 1/V``
-    (:func:`_hermite_in_u`).  ``exclude`` is the index in ``b`` of the
-    critical root, which the caller checks with better data.
+    - Roots confidently paired between ``a`` and ``b`` are judged by the
+      cubic Hermite interpolants of their real part, in ``u = 1/V`` and in
+      ``V`` (:func:`_first_rise`).
+    - The others by their tangents (in ``u`` and in ``V``): a window needs
+      a root rising into zero from ``a`` before one falls out of it
+      towards ``b``.
+    - A root within :data:`NEAR_AXIS` of the axis at either end that has no
+      confident partner marks the interval itself as suspect when it is
+      longer than :data:`SPLIT_BELOW`: its partner was lost to a
+      coalescence or a large change between the grid points, which is where
+      the windows that end data cannot see were found.
+
+    ``exclude`` is the index in ``b`` of the critical root, which the
+    caller checks with better data.
     """
     lo, hi = a.speed, b.speed if upper is None else upper
     if hi - lo <= 2 * tol:
         return None
     speeds: list[float] = []
-    pairs = _pairs(a, b)
-    paired_a = {i for i, k, ok in pairs if ok}
-    paired_b = {k for i, k, ok in pairs if ok}
-    for i, k, ok in pairs:
-        if not ok or k == exclude or b.values[k].real >= 0:
-            continue
-        vs, vals = _hermite_in_u(a.speed, a.values[i].real, a.slopes[i].real,
-                                 b.speed, b.values[k].real, b.slopes[k].real)
-        if vals.max() > 0:
-            speeds.append(float(vs[np.argmax(vals > 0)]))
-    # unpaired roots: a window of one root means rising into it at a and
-    # falling out of it at b, so a tangent from each side must reach zero,
-    # the one from a first (for a root concave in u on the interval, both
-    # do); either alone is not enough evidence
-    rising = [_tangent_zero(a.speed, a.values[i].real, a.slopes[i].real)
-              for i in np.flatnonzero(a.live) if i not in paired_a and a.values[i].imag >= 0 and a.slopes[i].real > 0]
-    rising = [t for t in rising if lo < t < hi]
-    if rising and upper is None:
-        falling = [_tangent_zero(b.speed, b.values[k].real, b.slopes[k].real)
-                   for k in np.flatnonzero(b.live)
-                   if k not in paired_b and k != exclude and b.values[k].imag >= 0 and b.slopes[k].real < 0]
-        falling = [t for t in falling if lo < t < hi]
-        if falling and min(rising) < max(falling):
-            speeds.append(min(rising))
-    elif rising:
+    pairs = [(i, k) for i, k, ok in _pairs(a, b) if ok and k != exclude and b.values[k].real < 0]
+    paired_a = {i for i, k in pairs}
+    paired_b = {k for i, k in pairs}
+    if pairs:
+        ia, ib = (np.array(x) for x in zip(*pairs))
+        t = _first_rise(a.speed, b.speed, a.values[ia].real, a.slopes[ia].real,
+                        b.values[ib].real, b.slopes[ib].real)
+        if t is not None:
+            speeds.append(t)
+    upper_half_a = a.live & (a.values.imag >= 0) & np.isfinite(a.slopes)
+    upper_half_b = b.live & (b.values.imag >= 0) & np.isfinite(b.slopes)
+    if exclude is not None:
+        upper_half_b[exclude] = False
+    lone_a, lone_b = upper_half_a, upper_half_b
+    lone_a[list(paired_a)] = False
+    lone_b[list(paired_b)] = False
+    up = lone_a & (a.slopes.real > 0)
+    rising = _tangent_zeros(a.speed, a.values.real[up], a.slopes.real[up])
+    rising = rising[(rising > lo) & (rising < hi)]
+    if rising.size and upper is None:
+        down = lone_b & (b.slopes.real < 0)
+        falling = _tangent_zeros(b.speed, b.values.real[down], b.slopes.real[down])
+        falling = falling[(falling > lo) & (falling < hi)]
+        if falling.size and rising.min() < falling.max():
+            speeds.append(float(rising.min()))
+    elif rising.size:
         # below a crossing the window would have to close before the
         # critical root crosses: the rising side suffices as evidence
-        speeds.append(min(rising))
+        speeds.append(float(rising.min()))
+    if upper is None and hi - lo > SPLIT_BELOW and (
+        np.any(lone_a & (a.values.real > -NEAR_AXIS)) or np.any(lone_b & (b.values.real > -NEAR_AXIS))
+    ):
+        speeds.append(0.5 * (lo + hi))
     speeds = [s for s in speeds if lo < s < hi]
     if not speeds:
         return None
