@@ -162,14 +162,29 @@ def test_sweep_in_process_pool(base):
     np.testing.assert_allclose(parallel.speeds_kmh, serial.speeds_kmh)
 
 
-def test_narrow_low_speed_window_is_not_missed(base):
-    """With little lateral damping the consist has a carbody-mode window of
-    instability (about 111-156 km/h here) below the hunting speed; the
-    critical speed is its lower edge, checked against a fine scan."""
-    model = rs.Trainset(base.replace(C_sy=5000.0), 10)
+# Windows below the hunting speed that the coarse grid must not step over:
+# the first was missed by a quarter-range grid, the other three by the u-only
+# guard (commit fbcf482) in benchmarks/guard_study.py (seeds 205 and 206 of
+# the random family, 20 of the window-rich family); the comments give the
+# unstable intervals of a 1 km/h scan.
+WINDOW_CASES = [
+    ({"C_sy": 5000.0}, 10),  # 111-156 km/h
+    ({"f_11": 2093468.4382540286, "k_jtf": 130497.62176739212, "k_jtm": 130497.62176739212,
+      "m_w": 521.6496271028064}, 2),  # 81-123, then from 182
+    ({"k_py": 2033527.5984399708, "I_cz": 2801952.5087911095, "lam": 0.005875166478360273}, 5),  # 155-162
+    ({"C_sy": 22805.362704399024, "lam": 0.00955475871329026, "k_py": 5655520.52649118}, 3),  # 162-170
+]
+
+
+@pytest.mark.parametrize(("changes", "n_cars"), WINDOW_CASES)
+def test_narrow_low_speed_window_is_not_missed(base, changes, n_cars):
+    """Weakly damped carbody modes open a window of instability below the
+    hunting speed; the critical speed is its lower edge, checked against a
+    1 km/h scan."""
+    model = rs.Trainset(base.replace(**changes), n_cars)
     result = rs.critical_speed(model)
     assert result.found
-    fine = rs.ms(np.arange(50.0, 300.0, 2.5))
+    fine = rs.ms(np.arange(50.0, 300.0, 1.0))
     first_unstable = next(v for v in fine if rs.growth_rate(model, v) > 0)
-    assert result.speed <= first_unstable <= result.speed + rs.ms(2.5) + result.tolerance
+    assert result.speed <= first_unstable <= result.speed + rs.ms(1.0) + result.tolerance
     assert rs.growth_rate(model, result.speed) < 0 < rs.growth_rate(model, result.speed + result.tolerance)
