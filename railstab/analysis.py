@@ -218,8 +218,8 @@ def critical_speed(
            finer ``scan_step`` is slower and safer.
         3. *Newton on the critical root.*  In the bracket ``[a, b]`` the
            root with the largest real part at ``b`` is followed by two-sided
-           Rayleigh-functional iteration on ``Q(s)`` (one n×n LU per step,
-           counted as an eigen-solve) and its crossing found by Newton steps
+           Rayleigh-functional iteration on ``Q(s)`` (a few n×n LUs per
+           Newton step, each step counted as an eigen-solve) and its crossing found by Newton steps
            on ``Re s(V)`` with ``d Re s/dV``, starting from the Hermite
            estimate; a step leaving the bracket, or no convergence, falls
            back to bisection on σ.
@@ -229,7 +229,10 @@ def critical_speed(
            eigenvalue with positive real part proves instability).  If
            another root is unstable at ``V_c`` the search continues below.
            A speed is returned only with ``σ(V_c) < 0 < σ(V_c + tol)``
-           verified, so it is within ``tolerance`` below the crossing.
+           verified, so it is within ``tolerance`` below the crossing.  The
+           root reported (eigenvalue, frequency, mode shape) is the last
+           Newton iterate, within ``tol/50`` of the crossing
+           (``root_speed``).
 
     Sparse method (long consists; :mod:`railstab.sparse_eigen`)
         Shift-invert Arnoldi on the sparse linearised pencil, disks along
@@ -416,18 +419,17 @@ class _DenseSearch:
             got = self._newton(a, b)
             if got is None:
                 return self._bisect(a.speed, b.speed)
-            v_s, v_u, root_u = got
+            v_s, v_u, root_u, root_c = got
             s_s = self.sigma(v_s)
             if s_s >= 0.0:  # another root is already unstable at v_s
                 b = self.full(v_s)
                 continue
-            root_s = self.refine(v_s, root_u.value - root_u.slope * (v_u - v_s), root_u.right, root_u.left)
             # no window hidden below the crossing?  Every other root by the
             # guard on (a, b); the critical root by its own Hermite cubic
-            # between its partner at a and its refined value at v_s
+            # between its partner at a and its value at the crossing
             t = _suspicious(a, b, self.tol, upper=v_s, exclude=b.top())
             if t is None:
-                t = _own_window(a, b, b.top(), root_s, self.tol)
+                t = _own_window(a, b, b.top(), root_c, self.tol)
             if t is not None:
                 m = self.full(t)
                 if m.sigma >= 0.0:
@@ -435,12 +437,13 @@ class _DenseSearch:
                 else:
                     a = m
                 continue
-            return self._report_root("critical", v_s, (v_s, v_u), root_s)
+            return self._report_root("critical", v_s, (v_s, v_u), root_c)
         return self._bisect(a.speed, b.speed)
 
     def _newton(self, a: _Spectrum, b: _Spectrum):
         """Newton on the critical root of ``b``; returns ``(V_c, V_c + tol,
-        root at V_c + tol)`` with the root verified unstable, or None."""
+        root at V_c + tol, root at the crossing)`` with the root verified
+        unstable at ``V_c + tol``, or None."""
         j = b.top()
         value, slope = b.values[j], b.slopes[j]
         if b.left is None or not np.isfinite(slope):
@@ -461,6 +464,7 @@ class _DenseSearch:
                 return None
             nxt = v - root.value.real / slope.real
             if abs(nxt - v) < self.tol / 50:
+                crossing = root  # within tol/50 of the crossing: the root reported
                 v = nxt
                 break
             if not lower < nxt < upper:
@@ -473,7 +477,7 @@ class _DenseSearch:
         root_u = self.refine(v_u, value + slope * (v_u - at), right, left)
         if not root_u.value.real > 0.0 and v_u != b.speed:
             return None
-        return v_s, v_u, root_u
+        return v_s, v_u, root_u, crossing
 
     def _bisect(self, lo: float, hi: float) -> _Found:
         """Fallback: bisection on σ to a verified bracket of width <= tol."""
@@ -507,7 +511,7 @@ class _DenseSearch:
                 f"the critical root is ill-conditioned (condition {root.condition:.1e}, estimated error "
                 f"{root.error:.1e} 1/s); use method='sparse', which computes it in a weighted basis"
             )
-        return _Found(outcome, "dense", v, bracket, v, root.value, root.displacement(self.pencil),
+        return _Found(outcome, "dense", v, bracket, root.speed, root.value, root.displacement(self.pencil),
                       self._counts(), self.warnings)
 
     def _counts(self) -> dict:
@@ -603,9 +607,10 @@ def _tangent_zeros(v: float, f: np.ndarray, d: np.ndarray) -> np.ndarray:
 
 
 def _own_window(a: _Spectrum, b: _Spectrum, j: int, root_s, tol: float) -> float | None:
-    """For the critical root (index ``j`` at ``b``, refined at ``root_s.speed``):
-    a speed in ``(a, V_c)`` where its Hermite cubic between its partner at
-    ``a`` and its value at ``V_c`` rises above zero, else None."""
+    """For the critical root (index ``j`` at ``b``, refined at ``root_s.speed``,
+    the crossing): a speed in ``(a, V_c)`` where its Hermite cubic between
+    its partner at ``a`` and its value at the crossing rises above zero,
+    else None."""
     if root_s.speed - a.speed <= 2 * tol:
         return None
     predicted = b.values[j] - b.slopes[j] * (b.speed - a.speed)

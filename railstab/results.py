@@ -232,12 +232,15 @@ class CriticalSpeedResult:
     speed : float or None
         Critical speed, m/s (None unless ``outcome == "critical"``).
     frequency_hz, damping_ratio, eigenvalue, mode_shape, dominant_dof :
-        Of the least damped root at ``speed`` — or, for the other outcomes,
-        at the end of the range that decides the outcome (``root_speed``).
+        Of the critical root at ``root_speed``: for ``"critical"`` the
+        speed at which it was computed, within the tolerance of ``speed``
+        (the dense search reports it at its Newton crossing, the sparse one
+        at ``speed``); for the other outcomes the least damped root at the
+        end of the range that decides the outcome.
     eigensolves : int
         Eigenvalue problems solved, every kind counted: full
         eigen-decompositions, eigenvalue-only solves, single-root
-        refinements (one small LU each) and sparse near-axis searches.
+        refinements (a few small LUs each) and sparse near-axis searches.
     method : str
         ``"dense"`` or ``"sparse"``.
     bracket : (float, float) or None

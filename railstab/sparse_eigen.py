@@ -189,30 +189,33 @@ class QuadraticPencil:
         """``dC/dV = -C_cr/V² + G``."""
         return self.C_cr * (-1.0 / speed**2) + self.G
 
-    def matrix(self, s: complex, speed: float) -> Any:
-        return self.M * (s * s) + self.damping(speed) * s + self.K
+    def matrix(self, s: complex, speed: float, damping: Any = None) -> Any:
+        """``Q(s)``; ``damping``: ``C(V)`` if the caller has it already."""
+        C = self.damping(speed) if damping is None else damping
+        return self.M * (s * s) + C * s + self.K
 
-    def factor(self, s: complex, speed: float) -> _Factor:
+    def factor(self, s: complex, speed: float, damping: Any = None) -> _Factor:
         """LU of ``Q(s)``; a shift that hits an eigenvalue exactly is nudged."""
         for nudge in (0.0, 1e-10, 1e-7):
             mu = s + nudge * max(1.0, abs(s))
             try:
-                Q = self.matrix(mu, speed)
+                Q = self.matrix(mu, speed, damping)
                 f = _Factor(Q.astype(complex) if not self.sparse else Q.astype(complex), self.sparse)
                 return f
             except (RuntimeError, np.linalg.LinAlgError, scipy.linalg.LinAlgError):
                 continue
         raise np.linalg.LinAlgError(f"Q(s) is singular at s = {s!r}, V = {speed!r} m/s")
 
-    def norms(self, speed: float) -> tuple[float, float, float]:
+    def norms(self, speed: float, damping: Any = None) -> tuple[float, float, float]:
         """1-norms of ``M``, ``C(V)``, ``K`` (for condition numbers)."""
+        C = self.damping(speed) if damping is None else damping
 
         def n1(X: Any) -> float:
             if self.sparse:
                 return float(abs(X).sum(axis=0).max()) if X.nnz else 0.0
             return float(np.abs(X).sum(axis=0).max()) if X.size else 0.0
 
-        return n1(self.M), n1(self.damping(speed)), n1(self.K)
+        return n1(self.M), n1(C), n1(self.K)
 
     def to_weighted_vectors(self, v: np.ndarray, u: np.ndarray, gamma_from: float) -> tuple[np.ndarray, np.ndarray]:
         """Right and left vectors of basis ``gamma_from`` in this basis."""
@@ -265,9 +268,9 @@ class Root:
         return self.right * np.exp(-self.gamma * pencil.positions)
 
 
-def _rayleigh_functional(pencil: QuadraticPencil, speed: float, v: np.ndarray, u: np.ndarray, near: complex) -> complex:
-    """The root of the scalar quadratic ``uᴴ Q(s) v = 0`` nearest ``near``."""
-    C = pencil.damping(speed)
+def _rayleigh_functional(pencil: QuadraticPencil, C: Any, v: np.ndarray, u: np.ndarray, near: complex) -> complex:
+    """The root of the scalar quadratic ``uᴴ Q(s) v = 0`` (damping ``C``)
+    nearest ``near``."""
     a = np.vdot(u, pencil.M @ v)
     b = np.vdot(u, C @ v)
     c = np.vdot(u, pencil.K @ v)
@@ -275,8 +278,11 @@ def _rayleigh_functional(pencil: QuadraticPencil, speed: float, v: np.ndarray, u
         return near
     if abs(a) <= 1e-14 * (abs(b) + abs(c)):
         return complex(-c / b) if abs(b) > 0 else near
-    roots = np.roots([a, b, c])
-    return complex(roots[np.argmin(np.abs(roots - near))])
+    # the two roots without cancellation: q = −(b + sign·√disc)/2, s = q/a, c/q
+    disc = np.sqrt(complex(b * b - 4 * a * c))
+    q = -0.5 * (b + disc if abs(b + disc) >= abs(b - disc) else b - disc)
+    roots = [q / a] + ([c / q] if q != 0 else [])
+    return complex(min(roots, key=lambda r: abs(r - near)))
 
 
 def refine_root(
@@ -301,7 +307,7 @@ def refine_root(
     count = 0
     C = pencil.damping(speed)
     for _ in range(max_iterations):
-        f = pencil.factor(mu, speed)
+        f = pencil.factor(mu, speed, C)
         count += 1
         Qp = pencil.M * (2 * mu) + C
         v_new = f.solve(Qp @ v)
@@ -310,18 +316,18 @@ def refine_root(
         if not (np.isfinite(nv) and np.isfinite(nu) and nv > 0 and nu > 0):
             break  # μ sits on the root to working precision: keep the last vectors
         v, u = v_new / nv, u_new / nu
-        new = _rayleigh_functional(pencil, speed, v, u, mu)
+        new = _rayleigh_functional(pencil, C, v, u, mu)
         if not np.isfinite(new):
             break
         step = abs(new - mu)
         mu = new
         if step <= 1e-13 * max(1.0, abs(mu)):
             break
-    nM, nC, nK = pencil.norms(speed)
+    nM, nC, nK = pencil.norms(speed, C)
     scale = abs(mu) ** 2 * nM + abs(mu) * nC + nK
     Qp = pencil.M * (2 * mu) + C
     denom = abs(np.vdot(u, Qp @ v))
-    residual = np.linalg.norm(pencil.matrix(mu, speed) @ v) / (scale * np.linalg.norm(v))
+    residual = np.linalg.norm(pencil.matrix(mu, speed, C) @ v) / (scale * np.linalg.norm(v))
     condition = scale * np.linalg.norm(u) * np.linalg.norm(v) / denom if denom > 0 else math.inf
     # the backward error of a computed pair is at least a few roundoffs
     error = condition * max(residual, 4 * _EPS)

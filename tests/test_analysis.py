@@ -163,16 +163,18 @@ def test_sweep_in_process_pool(base):
 
 
 # Windows below the hunting speed that the coarse grid must not step over:
-# the first was missed by a quarter-range grid, the other three by the u-only
-# guard (commit fbcf482) in benchmarks/guard_study.py (seeds 205 and 206 of
-# the random family, 20 of the window-rich family); the comments give the
-# unstable intervals of a 1 km/h scan.
+# the first was missed by a quarter-range grid, the others by the u-only
+# guard of commit fbcf482 in benchmarks/guard_study.py (seeds 205 and 206 of
+# the random family, 20 and 50 of the window-rich family); the comments give
+# the unstable intervals of a 1 km/h scan.
 WINDOW_CASES = [
     ({"C_sy": 5000.0}, 10),  # 111-156 km/h
     ({"f_11": 2093468.4382540286, "k_jtf": 130497.62176739212, "k_jtm": 130497.62176739212,
       "m_w": 521.6496271028064}, 2),  # 81-123, then from 182
     ({"k_py": 2033527.5984399708, "I_cz": 2801952.5087911095, "lam": 0.005875166478360273}, 5),  # 155-162
     ({"C_sy": 22805.362704399024, "lam": 0.00955475871329026, "k_py": 5655520.52649118}, 3),  # 162-170
+    ({"C_jtf": 15085.230721552956, "C_jtm": 15085.230721552956, "C_sy": 5907.5342218660535,
+      "k_py": 10406805.759870641, "C_py": 18724.669935048245}, 5),  # from 100
 ]
 
 

@@ -27,14 +27,15 @@ def test_dense_and_sparse_agree(base, n_cars):
 
 
 def test_ten_car_baseline_eigen_budget(ten_car_result):
-    """At most ten full eigenvalue problems (the 50 km/h grid up to the
-    crossing and one check), plus a few one-root Newton refinements (one
-    98x98 LU each); every one is counted in ``eigensolves``."""
+    """The issue's budget: at most ten eigen-solves in all, counting the
+    full eigenvalue problems (the 100 km/h grid up to the crossing and the
+    check at V_c) and the one-root Newton refinements (a few 98x98 LUs
+    each)."""
     r = ten_car_result
     assert r.outcome == "critical" and r.method == "dense"
     counts = r.eigensolve_counts
-    assert counts["full"] + counts["eigvals"] <= 10
-    assert counts["partial"] <= 6
+    assert r.eigensolves <= 10
+    assert counts["full"] <= 4
     assert r.eigensolves == sum(v for k, v in r.eigensolve_counts.items())
     assert 312.0 < r.speed_kmh < 312.8
 
