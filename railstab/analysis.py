@@ -211,17 +211,20 @@ def critical_speed(
            tangent reaches zero before the root does.  What can still hide
            is a window narrower than the grid whose root is born and dies
            between two grid points without either end seeing it.  The
-           guard study of ``benchmarks/README.md`` measured the step: with
-           this guard the 100 km/h grid missed none of 1300 random
-           parameter sets (the earlier, u-only guard on a 137.5 km/h grid
-           missed 14 of the 36 windows of the window-rich family).  A
-           finer ``scan_step`` is slower and safer.
+           guard study (``benchmarks/guard_study.py``, results in
+           ``benchmarks/README.md``) measured the step against the paper's
+           1 km/h scan: on 1200 parameter sets, 54 of them with a window
+           that closes again, the 100 km/h grid missed none; the earlier
+           guard (tangents and cubics in ``u`` only, no near-axis rule)
+           missed 5 of the 51 windows of the window-rich family at 100 km/h
+           and 19 at 137.5 km/h, this one 0 and 1.  A finer ``scan_step``
+           is slower and safer.
         3. *Newton on the critical root.*  In the bracket ``[a, b]`` the
            root with the largest real part at ``b`` is followed by two-sided
            Rayleigh-functional iteration on ``Q(s)`` (a few n×n LUs per
-           Newton step, each step counted as an eigen-solve) and its crossing found by Newton steps
-           on ``Re s(V)`` with ``d Re s/dV``, starting from the Hermite
-           estimate; a step leaving the bracket, or no convergence, falls
+           Newton step, each step counted as an eigen-solve) and its
+           crossing found by Newton steps on ``Re s(V)`` with
+           ``d Re s/dV``, starting from the Hermite estimate; a step leaving the bracket, or no convergence, falls
            back to bisection on σ.
         4. *Verification.*  With ``r`` the Newton crossing, ``V_c = r − tol/8``
            and ``V_c + tol``: ``σ(V_c) < 0`` is checked on the full spectrum
