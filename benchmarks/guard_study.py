@@ -1,7 +1,7 @@
 """How often does ``critical_speed`` miss an unstable window?  A study of the
 dense search's coarse grid and window guard against the paper's method.
 
-    python benchmarks/guard_study.py                 # 900 + 400 cases, ~15 min on 2 cores
+    python benchmarks/guard_study.py                 # 600 + 600 cases, ~10 min on 2 cores
     python benchmarks/guard_study.py --quick         # smoke run, a few cases
     python benchmarks/guard_study.py --steps 50 100 137.5
 
@@ -132,8 +132,8 @@ def run_case(job: tuple[str, int, tuple[float, ...]]) -> dict:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="4 cases per family: a smoke run")
-    parser.add_argument("--cases", type=int, nargs=2, default=(900, 400), metavar=("RANDOM", "WINDOW"),
-                        help="cases per family (default 900 400)")
+    parser.add_argument("--cases", type=int, nargs=2, default=(600, 600), metavar=("RANDOM", "WINDOW"),
+                        help="cases per family (default 600 600)")
     parser.add_argument("--steps", type=float, nargs="+", default=[rs.kmh(rs.analysis.DEFAULT_SCAN_STEP)],
                         help="scan_step values to test, km/h (default: the default step)")
     parser.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
