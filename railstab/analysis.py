@@ -693,13 +693,15 @@ def _suspicious(
                         b.values[ib].real, b.slopes[ib].real)
         if t is not None:
             speeds.append(t)
-    upper_half_a = a.live & (a.values.imag >= 0) & np.isfinite(a.slopes)
-    upper_half_b = b.live & (b.values.imag >= 0) & np.isfinite(b.slopes)
-    if exclude is not None:
-        upper_half_b[exclude] = False
-    lone_a, lone_b = upper_half_a, upper_half_b
+    # roots without a confident partner (upper half plane); the partner at
+    # a of the excluded critical root is one of them, so its tangent is
+    # checked too: a second, cheaper look beside the caller's
+    lone_a = a.live & (a.values.imag >= 0) & np.isfinite(a.slopes)
+    lone_b = b.live & (b.values.imag >= 0) & np.isfinite(b.slopes)
     lone_a[list(paired_a)] = False
     lone_b[list(paired_b)] = False
+    if exclude is not None:
+        lone_b[exclude] = False
     up = lone_a & (a.slopes.real > 0)
     rising = _tangent_zeros(a.speed, a.values.real[up], a.slopes.real[up])
     rising = rising[(rising > lo) & (rising < hi)]
