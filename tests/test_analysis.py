@@ -164,9 +164,10 @@ def test_sweep_in_process_pool(base):
 
 # Windows below the hunting speed that the coarse grid must not step over:
 # the first was missed by a quarter-range grid, the others by the u-only
-# guard of commit fbcf482 in benchmarks/guard_study.py (seeds 205 and 206 of
-# the random family, 20 and 50 of the window-rich family); the comments give
-# the unstable intervals of a 1 km/h scan.
+# guard of commit fbcf482 on one of the grids tried in
+# benchmarks/guard_study.py (62.5-137.5 km/h; seeds 205 and 206 of the random
+# family, 20 and 50 of the window-rich family); the comments give the
+# unstable intervals of a 1 km/h scan.
 WINDOW_CASES = [
     ({"C_sy": 5000.0}, 10),  # 111-156 km/h
     ({"f_11": 2093468.4382540286, "k_jtf": 130497.62176739212, "k_jtm": 130497.62176739212,
