@@ -32,6 +32,7 @@ from .results import (
     ms,
     provenance_of,
 )
+from .threads import single_blas_thread
 
 __all__ = [
     "KMH",
@@ -87,6 +88,7 @@ def _eig(model: LateralModel, speed: float, vectors: bool):
     return scipy.linalg.eigvals(A, check_finite=False), None
 
 
+@single_blas_thread()
 def modes(model: LateralModel, speed: float) -> ModalResult:
     """Every eigenvalue and mode of ``model`` at ``speed`` (m/s).
 
@@ -108,6 +110,7 @@ def modes(model: LateralModel, speed: float) -> ModalResult:
     )
 
 
+@single_blas_thread()
 def growth_rate(model: LateralModel, speed: float) -> float:
     """Largest real part of the non-neutral eigenvalues at ``speed`` (1/s);
     positive means unstable."""
@@ -116,6 +119,7 @@ def growth_rate(model: LateralModel, speed: float) -> float:
     return float(values.real.max())
 
 
+@single_blas_thread()
 def root_locus(model: LateralModel, speeds: Sequence[float]) -> RootLocus:
     """Track every root of ``model`` over ``speeds`` (m/s, increasing).
 
@@ -176,6 +180,7 @@ SPARSE_THRESHOLD_DOF = 300
 METHODS = ("auto", "dense", "sparse")
 
 
+@single_blas_thread()
 def critical_speed(
     model: LateralModel,
     speed_range: Iterable[float] = DEFAULT_SPEED_RANGE,
@@ -280,8 +285,6 @@ def critical_speed(
         band = DEFAULT_BAND_HZ if band_hz is None else tuple(float(f) for f in band_hz)
         found = sparse_critical_search(model, lo, hi, tolerance, band)
     else:
-        # no BLAS thread limit here (unlike the sparse search): it is
-        # process-wide, so callers running sweeps in threads would race on it
         found = _DenseSearch(model, lo, hi, tolerance, step).run()
     return _result_from(model, found, (lo, hi), tolerance)
 

@@ -35,7 +35,6 @@ Two facts shape this module.
 
 from __future__ import annotations
 
-import contextlib
 import math
 import warnings
 from collections.abc import Sequence
@@ -47,6 +46,8 @@ import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from .threads import single_blas_thread
+
 __all__ = [
     "QuadraticPencil",
     "Root",
@@ -55,7 +56,6 @@ __all__ = [
     "refine_root",
     "optimal_weight",
     "near_axis_spectrum",
-    "single_thread_blas",
     "sparse_critical_search",
     "DEFAULT_BAND_HZ",
     "RELIABLE_ERROR",
@@ -70,20 +70,6 @@ DEFAULT_BAND_HZ = (0.1, 5.0)
 #: by ~1e-4 1/s, so its sign must be known far better than that.
 RELIABLE_ERROR = 1e-6
 _EPS = np.finfo(float).eps
-
-
-def single_thread_blas() -> contextlib.AbstractContextManager:
-    """Limit BLAS to one thread, if ``threadpoolctl`` is installed.
-
-    ARPACK's work is BLAS-2 on tall, thin matrices, where threads only add
-    synchronisation; on a busy two-core machine, one thread was 3–5 times
-    faster.  Without threadpoolctl this does nothing.
-    """
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # optional: only a speed-up
-        return contextlib.nullcontext()
-    return threadpool_limits(limits=1, user_api="blas")
 
 
 class _Factor:
@@ -542,7 +528,7 @@ def near_axis_spectrum(
     last_gamma = 0.0  # the weight the last weighted disk needed: tried first for the next
     top_pending = top_k is not None and top_k < k and hi > lo
     restore = None  # the top disk says nothing about the next disk's radius and weight
-    with single_thread_blas():
+    with single_blas_thread():
         while len(disks) < max_disks:
             if restore is not None:
                 guess_r, last_gamma = restore
@@ -762,7 +748,7 @@ def sparse_critical_search(model: Any, lo: float, hi: float, tol: float, band_hz
                 best = r
         return "crossing", best
 
-    with single_thread_blas():
+    with single_blas_thread():
         s_hi = spectrum(hi)
         # the disks of the top speed misplace those of V_c (the hunting
         # cluster has moved): 200 cars, 22 ARPACK runs with them, 15 without
