@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 import sympy as sp
 
 import railstab as rs
 from railstab import symbolic
+from railstab.symbolic import printing
 from railstab.symbolic.kinematics import carbody_from_joints
 from railstab.symbolic.symbols import P
 
@@ -307,3 +310,74 @@ def test_bad_arguments():
             symbolic.derive("trainset", bad)
     with pytest.raises(AttributeError, match="not a railstab parameter"):
         _ = P.k_syy
+
+
+# --- LaTeX that renders: balanced braces, paper symbols, mathtext ----------------------
+
+
+def _braces_balanced(text: str) -> bool:
+    depth = 0
+    for match in re.finditer(r"\\[{}]|[{}]", text):
+        token = match.group()
+        if token in ("\\{", "\\}"):
+            continue  # literal braces
+        depth += 1 if token == "{" else -1
+        if depth < 0:
+            return False
+    return depth == 0
+
+
+# bare words that mean a symbol printed by its Python name instead of the paper's symbol
+_BARE_WORDS = re.compile(r"(?<![\\A-Za-z])(lam|lambda|dot|ddot|psi|phi|Delta|Gamma|delta)(?![A-Za-z])")
+
+
+def test_brace_check_catches_the_extra_brace():
+    assert _braces_balanced(r"\frac{a}{b} \left\{ x \right\}")
+    assert not _braces_balanced("G} = 0")  # the old notebook-01 display of G
+    assert not _braces_balanced(r"\frac{a}{b")
+    assert _BARE_WORDS.search(r"\frac{2 a f_{33} lam}{r_{0}}")
+    assert _BARE_WORDS.search(r"a dot{psi}")
+    assert not _BARE_WORDS.search(r"\frac{2 a f_{33} \lambda}{r_{0}} \dot{\psi}_{w1} \delta_{0} \Gamma")
+
+
+def test_part_names_print_with_subscripts():
+    assert printing.part_name_latex("G") == "G"
+    assert printing.part_name_latex("C_cr") == "C_{cr}"
+    assert printing.part_name_latex("K_s") == "K_{s}"
+    for bad in ("", "C_", "_cr", "C cr", 3):
+        with pytest.raises(ValueError, match="name"):
+            printing.part_name_latex(bad)
+
+
+@pytest.mark.parametrize("model", ["free_wheelset", "wheelset", "truck"])
+def test_displayed_latex_renders_in_paper_symbols(model):
+    from matplotlib.mathtext import MathTextParser
+
+    parser = MathTextParser("path")
+    sym = symbolic.derive(model)
+    texts = [sym.latex()] + [printing.part_latex(name, matrix) for name, matrix in sym.parts.items()]
+    for text in texts:
+        assert _braces_balanced(text), text
+        assert not _BARE_WORDS.search(text), (_BARE_WORDS.search(text), text)
+    lam = sym.symbols["lam"]
+    assert r"\lambda" in printing.part_latex("K_cr", sym.parts["K_cr"])
+    for matrix in sym.parts.values():
+        for entry in matrix:
+            if entry == 0:
+                continue
+            text = printing.latex(entry)
+            parser.parse(f"${text}$")  # raises ValueError on LaTeX mathtext cannot read
+            if lam in entry.free_symbols:
+                assert r"\lambda" in text
+    # coordinates: velocities print with a dot accent, not the word "dot"
+    for c in sym.coords:
+        for s in (c.q, c.qd, c.qdd):
+            text = printing.latex(s)
+            parser.parse(f"${text}$")
+            assert not _BARE_WORDS.search(text), text
+
+
+def test_latex_merges_symbol_names():
+    lam, r0 = symbolic.parameter_symbols()["lam"], symbolic.parameter_symbols()["r_0"]
+    assert printing.latex(lam / r0) == r"\frac{\lambda}{r_{0}}"
+    assert printing.latex(lam * r0, symbol_names={r0: "R"}) == r"\lambda R"

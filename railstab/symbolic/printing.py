@@ -1,6 +1,6 @@
 """The derived equations in the paper's notation: sympy ``Eq`` objects and LaTeX.
 
-Each equation is written as the design note writes the wheelset's: one
+Each equation is written as ``docs/model.md`` ("Wheelset") writes the wheelset's: one
 term per part and coordinate, in the order ``M q''``, ``C_s q'``,
 ``C_cr q'/V``, ``V G q'``, ``K_s q``, ``K_cr q``, ``K_g q``, so that the
 creep (``/V``) and gyroscopic (``V``) terms stay visible.  Coordinates print
@@ -8,17 +8,23 @@ as :math:`\\ddot y_{w1}`, :math:`\\dot\\psi_{t1,w2}`, :math:`\\phi_{c2}`,
 :math:`y_{J3}`; parameters as in the paper (:math:`\\lambda`, :math:`\\Delta`,
 :math:`\\Gamma`, :math:`\\delta_0`, :math:`f_{11}`, :math:`k_{sy}`,
 :math:`C_{jtf}`, :math:`W_{app}`, :math:`r_0`).
+
+For single expressions and the matrices ``M, C_s, C_cr, G, K_s, K_cr, K_g``
+use :func:`latex` and :func:`part_latex`, not :func:`sympy.latex` directly:
+they print the conicity ``lam`` as :math:`\\lambda` and the part names with
+proper subscripts (``C_cr`` as :math:`C_{cr}`, ``G`` as :math:`G`).
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping, Sequence
 
 import sympy as sp
 
 from .symbols import DISPLAY_NAMES, SPEED, Coordinate
 
-__all__ = ["equation_terms", "equations", "equations_to_latex", "tidy"]
+__all__ = ["equation_terms", "equations", "equations_to_latex", "latex", "part_latex", "part_name_latex", "tidy"]
 
 # (part, which symbol of the coordinate, factor that turns the entry into the coefficient)
 _TERM_ORDER = (
@@ -32,6 +38,72 @@ _TERM_ORDER = (
 )
 
 _PAPER = {s: sp.Symbol(name.strip("\\")) for s, name in DISPLAY_NAMES.items()}
+
+
+def latex(expr: sp.Basic | sp.MatrixBase, **settings) -> str:
+    """LaTeX of an expression or matrix in the paper's notation.
+
+    :func:`sympy.latex` with the display names of :data:`DISPLAY_NAMES`
+    (``lam`` prints as :math:`\\lambda`); coordinates print as
+    :math:`\\dot\\psi_{w1}`, parameters as :math:`f_{11}`, :math:`\\delta_{0}`.
+
+    Parameters
+    ----------
+    expr : sympy expression or matrix
+    **settings
+        Passed on to :func:`sympy.latex`; a ``symbol_names`` mapping is merged
+        with :data:`DISPLAY_NAMES` (yours win).
+
+    Returns
+    -------
+    str
+        LaTeX without surrounding ``$``.
+    """
+    names = dict(DISPLAY_NAMES)
+    names.update(settings.pop("symbol_names", None) or {})
+    return sp.latex(expr, symbol_names=names, **settings)
+
+
+def part_name_latex(name: str) -> str:
+    """LaTeX of a part's name: ``"C_cr"`` -> ``C_{cr}``, ``"G"`` -> ``G``, ``"K_s"`` -> ``K_{s}``.
+
+    Parameters
+    ----------
+    name : str
+        A letter, optionally followed by ``_`` and a subscript of letters or digits.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not of that form.
+    """
+    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z](_[A-Za-z0-9]+)?", name):
+        raise ValueError(
+            f"name = {name!r} is not allowed; allowed: a letter with an optional subscript, e.g. 'G', 'C_cr'"
+        )
+    letter, _, subscript = name.partition("_")
+    return f"{letter}_{{{subscript}}}" if subscript else letter
+
+
+def part_latex(name: str, matrix: sp.MatrixBase) -> str:
+    """``"<name> = <matrix>"`` in LaTeX, for :class:`IPython.display.Math`.
+
+    Parameters
+    ----------
+    name : str
+        The part's name (``"M"``, ``"C_cr"``, ``"G"``, ...), see :func:`part_name_latex`.
+    matrix : sympy.Matrix
+
+    Returns
+    -------
+    str
+        E.g. ``K_{cr} = \\left[\\begin{matrix} ... \\lambda ... \\end{matrix}\\right]``.
+    """
+    return f"{part_name_latex(name)} = {latex(matrix)}"
 
 
 def tidy(expr: sp.Expr) -> sp.Expr:
@@ -60,7 +132,7 @@ def equation_terms(
 
 
 def _term_latex(coefficient: sp.Expr, variable: sp.Symbol) -> str:
-    # coefficient first, as the design note writes "2 f_11 y'/V", not sympy's canonical order
+    # coefficient first, as docs/model.md writes "2 f_11 y'/V", not sympy's canonical order
     sign = ""
     if coefficient.could_extract_minus_sign():
         sign, coefficient = "-", -coefficient
