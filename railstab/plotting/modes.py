@@ -289,7 +289,8 @@ class RootLocusPlot:
         ax.set_xlabel("Re s (1/s)")
         ax.set_ylabel("Im s / 2π (Hz)")
         self.title: Text = ax.set_title("root locus")
-        ax.legend(loc="upper left", fontsize="small")
+        self._legend_has_critical: bool | None = None
+        self._set_legend(has_critical=False)
         ax.grid(True, alpha=0.3)
         self.colorbar: Colorbar | None = None
         if colorbar:
@@ -314,6 +315,7 @@ class RootLocusPlot:
         else:
             self.critical.set_data([], [])
             crit = ""
+        self._set_legend(has_critical=bool(critical is not None and critical.found))
         self.title.set_text(f"root locus, {speeds.min():.0f}–{speeds.max():.0f} km/h ({speeds.size} speeds){crit}")
         # view: the roots within the real window, upper half-plane
         x = s.real.ravel()
@@ -322,6 +324,15 @@ class RootLocusPlot:
         top = 1.1 * max(float(f[inside].max()) if inside.any() else 1.0, 0.5)
         self.ax.set_xlim(-self.real_window, max(0.25 * self.real_window, 1.2 * float(x.max())))
         self.ax.set_ylim(-0.05 * top, top)
+
+    def _set_legend(self, has_critical: bool) -> None:
+        # "critical root" is listed only when there is one (a stable model has none);
+        # the legend is rebuilt only when that changes, not on every update
+        if has_critical == self._legend_has_critical:
+            return
+        handles = [self.least, self.critical] if has_critical else [self.least]
+        self.ax.legend(handles=handles, loc="upper left", fontsize="small")
+        self._legend_has_critical = has_critical
 
     def set_stale(self, stale: bool) -> None:
         """Dim the locus while it no longer matches the parameters."""
@@ -533,8 +544,15 @@ class ModeShapePlot:
         if groups != self._legend_groups:
             # the legend lists only the kinds of body present; rebuilt only
             # when that set changes (a different model), not on every update
+            # outside the axes, right of the front end: inside it would hide data (the rear
+            # joints of the ten-car hunting mode, its largest joint motions, sit lower left)
             self.ax.legend(
-                [self.lines[g] for g in groups], [_GROUP_LABEL[g] for g in groups], loc="lower left", fontsize="small"
+                [self.lines[g] for g in groups],
+                [_GROUP_LABEL[g] for g in groups],
+                loc="upper left",
+                bbox_to_anchor=(1.005, 1.0),
+                borderaxespad=0.0,
+                fontsize="small",
             )
             self._legend_groups = groups
         self.ax.relim()
@@ -596,7 +614,7 @@ class _PlanView:
     offset from its centre line); in a mode ``u`` (displacements, m and rad)
     a point of a body with lateral ``y`` and yaw ``ψ`` about ``x_b`` is drawn
     at ``(x − η ψ, η + y + (x − x_b) ψ)`` — the linear (small-angle) rigid
-    motion of the design note.  Carbodies move with their cg's lateral
+    motion of docs/model.md ("Axes, coordinates and equations").  Carbodies move with their cg's lateral
     displacement and yaw from the model's kinematic maps
     (:attr:`~railstab.models.LateralModel.bodies`), so a trainset's carbody
     is drawn exactly, also when ``h_f ≠ h_r``.

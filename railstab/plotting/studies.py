@@ -21,13 +21,17 @@ Examples
 
 from __future__ import annotations
 
+import math
+import re
 from collections.abc import Mapping, Sequence
 
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter
 
 from ..analysis import CriticalSpeedResult, SweepResult
+from ..parameters import parameter_info
 from ..studies import Case, FigureStudy, Optimum, Sensitivity
 
 __all__ = [
@@ -35,9 +39,85 @@ __all__ = [
     "plot_consist_length",
     "plot_cases",
     "plot_tornado",
+    "parameter_label",
+    "scaled_unit",
 ]
 
 SPEED_LABEL = "critical speed (km/h)"
+
+_PREFIXES = {3: "k", 6: "M", 9: "G"}
+
+
+def scaled_unit(unit: str, exponent: int) -> str:
+    """``unit`` scaled by ``10**exponent``, for an axis label.
+
+    Units that start with the newton take an SI prefix (``"N·m/rad"``, 6 ->
+    ``"MN·m/rad"``); any other unit, or an exponent without a prefix, gets a
+    power of ten (``"kg"``, 3 -> ``"10³ kg"``).
+
+    Parameters
+    ----------
+    unit : str
+        SI unit as in :func:`railstab.parameter_info` (``"1"`` for a ratio).
+    exponent : int
+        A multiple of 3 from :func:`_axis_exponent`, or 0.
+
+    Returns
+    -------
+    str
+    """
+    if exponent == 0:
+        return unit
+    if exponent in _PREFIXES and re.match(r"N(?![a-z])", unit):
+        return _PREFIXES[exponent] + unit
+    power = str(exponent).translate(str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹"))
+    return f"10{power}" if unit == "1" else f"10{power} {unit}"
+
+
+def _axis_exponent(values: Sequence[float]) -> int:
+    """The multiple of 3 that brings the largest |value| into [1, 1000)."""
+    finite = np.abs(np.asarray(values, dtype=float))
+    finite = finite[np.isfinite(finite) & (finite > 0)]
+    if not finite.size:
+        return 0
+    exponent = 3 * math.floor(math.log10(float(finite.max())) / 3)
+    return exponent if exponent >= 3 else 0
+
+
+def _set_scaled_xaxis(ax: Axes, symbol: str, unit: str, values: Sequence[float]) -> None:
+    """Linear x axis in SI data, ticks and label in a scaled unit: no offset text ("1e6") that
+    could collide with the label; the scale is in the unit."""
+    exponent = _axis_exponent(values)
+    ax.set_xlabel(f"{symbol} ({scaled_unit(unit, exponent)})")
+    scale = 10.0**exponent
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v / scale:.6g}"))
+
+
+def parameter_label(name: str) -> str:
+    """``"d_r, distance from truck cg to rear wheelset (m)"``: name, meaning and unit of a parameter.
+
+    Parameters
+    ----------
+    name : str
+        A field of :class:`railstab.Parameters`.
+
+    Returns
+    -------
+    str
+        The description is :func:`railstab.parameter_info`'s ``doc`` without
+        its parenthetical remarks.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not a parameter.
+    """
+    info = {row["name"]: row for row in parameter_info()}
+    if name not in info:
+        raise ValueError(f"name = {name!r} is not a railstab parameter; allowed: {', '.join(info)}")
+    doc = re.sub(r"\s*\([^)]*\)", "", info[name]["doc"]).strip()
+    return f"{name}, {doc} ({info[name]['unit']})"
+
 
 def _axes(ax: Axes | None, size: tuple[float, float] = (6.4, 4.0)) -> tuple[Figure, Axes]:
     if ax is not None:
@@ -85,7 +165,10 @@ def plot_figure_sweep(
         ax.plot(px, pv, "x", color="black", markersize=8, mew=2, label="paper")
     if study.log:
         ax.set_xscale("log")
-    ax.set_xlabel(study.label)
+        ax.set_xlabel(study.label)
+    else:
+        shown = [*x, *(v for v, _ in paper_points), *(baseline_value,) * (baseline_value is not None)]
+        _set_scaled_xaxis(ax, study.symbol, study.unit, shown)
     ax.set_ylabel(SPEED_LABEL)
     ax.set_title(f"Figure {study.figure}: {study.caption}", fontsize=10)
     ax.grid(True, alpha=0.3)
@@ -133,12 +216,17 @@ def plot_cases(cases: Sequence[Case], *, baseline_kmh: float | None = None, ax: 
 
 
 def plot_tornado(sensitivity: Sensitivity, *, top: int = 15, ax: Axes | None = None) -> Figure:
-    """Elasticities ``dV_c/dp · p/V_c`` of the ``top`` most influential parameters."""
-    fig, ax = _axes(ax, (6.4, 0.32 * top + 1.4))
+    """Elasticities ``dV_c/dp · p/V_c`` of the ``top`` most influential parameters.
+
+    Each bar is labelled with the parameter's name, meaning and unit
+    (:func:`parameter_label`); blue bars raise the critical speed with the
+    parameter, red ones lower it.
+    """
+    fig, ax = _axes(ax, (9.0, 0.32 * top + 1.4))
     idx = sensitivity.ranked()[:top][::-1]
     e = sensitivity.elasticities[idx]
     ax.barh(np.arange(len(idx)), e, color=["tab:blue" if v > 0 else "tab:red" for v in e])
-    ax.set_yticks(np.arange(len(idx)), [sensitivity.names[i] for i in idx], fontsize=8)
+    ax.set_yticks(np.arange(len(idx)), [parameter_label(sensitivity.names[i]) for i in idx], fontsize=8)
     ax.axvline(0.0, color="0.3", linewidth=0.8)
     ax.set_xlabel("elasticity dV_c/dp · p/V_c (1): % change of V_c per 1 % change of p")
     ax.set_title(f"Sensitivity of the critical speed at {sensitivity.result.speed_kmh:.1f} km/h", fontsize=10)
