@@ -1,9 +1,10 @@
 """Physical parameters of the lateral model (Haque & Nagurka, Table 2).
 
 Every symbol of Table 2 is a field of :class:`Parameters`, named as in the
-paper and the design note (``k_sy``, ``C_jtf``, ``f_11``, ``lam`` for the
-conicity λ, ...), in SI units.  Each field carries its unit, its meaning and
-the rule it must obey in ``dataclasses.fields(Parameters)[i].metadata``.
+paper and docs/model.md (``k_sy``, ``C_jtf``, ``f_11``, ``lam`` for the
+conicity λ, ...), in SI units.  Each field carries its unit, its meaning,
+the rule it must obey and its plausible range in
+``dataclasses.fields(Parameters)[i].metadata``.
 """
 
 from __future__ import annotations
@@ -16,16 +17,33 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from .errors import ParameterError, ParameterWarning
+
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover - exercised on Python 3.10 only
     import tomli as tomllib
 
-__all__ = ["Parameters", "baseline", "parameter_info", "load_toml", "dump_toml", "BaselineFillWarning"]
+__all__ = [
+    "Parameters",
+    "baseline",
+    "parameter_info",
+    "load_toml",
+    "dump_toml",
+    "BaselineFillWarning",
+    "ParameterError",
+    "ParameterWarning",
+    "PlausibleRange",
+    "MAX_MAGNITUDE",
+    "MIN_POSITIVE",
+    "MAX_FILE_BYTES",
+    "plausible_range",
+]
 
 
 class BaselineFillWarning(UserWarning):
     """A parameter file left names out, and Table 2 filled them in."""
+
 
 # Rules a value must obey.  "positive": > 0; "nonnegative": >= 0;
 # "any": any finite number.
@@ -33,11 +51,112 @@ POSITIVE = "positive"
 NONNEGATIVE = "nonnegative"
 ANY = "any"
 
+#: Largest magnitude of any parameter (SI units).  No railway quantity comes
+#: within many orders of magnitude of it (the stiffest element of Table 2 is
+#: 6.8e6 N/m); products of such values in the model's matrices would leave the
+#: range of double precision (about 1e308), so a larger value is refused.
+MAX_MAGNITUDE = 1e20
+#: Smallest value of a parameter that must be > 0 (masses, yaw inertias,
+#: radius, semi-gauge, lateral semi-distances; also the sums S_f + S_r and
+#: d_f + d_r): the model divides by these, and a smaller one is refused.
+MIN_POSITIVE = 1e-20
+#: Largest parameter file :func:`load_toml` reads (bytes): a complete file
+#: written by :func:`dump_toml` is about 5 kB.
+MAX_FILE_BYTES = 1 << 20
 
-def _p(value: float, unit: str, doc: str, rule: str, used: bool = True) -> Any:
+
+@dataclasses.dataclass(frozen=True)
+class PlausibleRange:
+    """The physically plausible values of a parameter, ``low <= value <= high``.
+
+    A value outside is used as given, with a :class:`ParameterWarning` that
+    names the parameter, its value and the range.  ``zero_ok``: 0 (the
+    element or inertia left out, an idealisation the model supports) is
+    plausible too, even when ``low > 0``.
+    """
+
+    low: float
+    high: float
+    zero_ok: bool = False
+    why: str = ""
+
+    def __contains__(self, value: float) -> bool:
+        return (self.zero_ok and value == 0.0) or self.low <= value <= self.high
+
+    def text(self) -> str:
+        """The range as text, e.g. ``"0 or 0.001 to 1e+06"``."""
+        body = f"{self.low:g} to {self.high:g}"
+        return f"0 or {body}" if self.zero_ok else body
+
+
+# Plausible ranges (SI units).  They are wide on purpose: they flag values
+# that are no railway vehicle's (a typo, a wrong unit), not unusual designs.
+# A gram is the lightest plausible mass and a thousand tonnes the heaviest;
+# the inertias follow (a gram at a millimetre to a thousand tonnes at 10 m).
+MASS = PlausibleRange(1e-3, 1e6, why="a gram to a thousand tonnes")
+MASS0 = PlausibleRange(1e-3, 1e6, zero_ok=True, why="a gram to a thousand tonnes; 0 leaves the mass out")
+INERTIA = PlausibleRange(1e-9, 1e8, why="a gram at a millimetre to a thousand tonnes at 10 m")
+INERTIA0 = PlausibleRange(
+    1e-9, 1e8, zero_ok=True, why="a gram at a millimetre to a thousand tonnes at 10 m; 0 leaves the inertia out"
+)
+# suspension elements: 0 (left out) up to about 100 times the stiffest and
+# most damped elements of Table 2 and of the paper's parameter studies
+STIFF = PlausibleRange(0.0, 1e9, why="about 150 times Table 2's stiffest spring; 0 leaves the spring out")
+ROT_STIFF = PlausibleRange(0.0, 1e10, why="0 leaves the spring out")
+DAMP = PlausibleRange(0.0, 1e8, why="0 leaves the damper out")
+ROT_DAMP = PlausibleRange(0.0, 1e9, why="0 leaves the damper out")
+# Kalker's coefficients of a railway wheel (Table 2: f_11 = 6.55e6 N)
+CREEP = PlausibleRange(0.0, 1e9, why="about 100 times Table 2's")
+CREEP_SPIN = PlausibleRange(0.0, 1e7, why="about 400 times Table 2's f_12")
+CREEP_SPIN2 = PlausibleRange(0.0, 1e6, why="Table 2 has 0")
+# conicity and the contact-geometry coefficients: worn profiles reach 0.4-0.5
+SLOPE = PlausibleRange(0.0, 0.5, why="new profiles 0.02-0.2, worn ones up to about 0.5")
+ANGLE = PlausibleRange(-0.5, 0.5, why="a tread contact angle")
+LOAD = PlausibleRange(0.0, 1e6, why="heavy haul is about 2e5 N per wheel")
+RADIUS = PlausibleRange(0.1, 2.0, why="railway wheels are 0.15 to 0.65 m")
+GAUGE = PlausibleRange(0.2, 1.0, why="track gauges 0.4 m to 1.676 m, and more")
+SEMI_WIDTH = PlausibleRange(0.1, 2.0, why="within a vehicle's width")
+CAR_LENGTH = PlausibleRange(0.0, 50.0, why="within a car's length")
+TRUCK_LENGTH = PlausibleRange(0.0, 5.0, why="within a truck's length")
+HEIGHT = PlausibleRange(-3.0, 3.0, why="within a vehicle's height")
+
+
+def _p(value: float, unit: str, doc: str, rule: str, plausible: PlausibleRange, used: bool = True) -> Any:
     return dataclasses.field(
-        default=value, metadata={"unit": unit, "doc": doc, "rule": rule, "used": used}
+        default=value, metadata={"unit": unit, "doc": doc, "rule": rule, "plausible": plausible, "used": used}
     )
+
+
+def _checked_number(name: str, value: Any, meta: Mapping[str, Any]) -> float:
+    """``value`` as a float, or :class:`ParameterError` naming the parameter,
+    the value and what is allowed (a real, finite number obeying the rule,
+    of magnitude at most :data:`MAX_MAGNITUDE`)."""
+    unit = meta["unit"]
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        shown = _short(value)
+        raise ParameterError(f"parameter {name!r} = {shown} is not a number; a real number in {unit} is allowed")
+    if isinstance(value, int) and abs(value) > MAX_MAGNITUDE:
+        # an integer too large for a float (a TOML integer of 400 digits) must not raise OverflowError
+        digits = len(str(abs(value))) if abs(value) < 10**4000 else "more than 4000"
+        raise ParameterError(
+            f"parameter {name!r} = an integer of {digits} digits is not allowed: "
+            f"its magnitude must be <= {MAX_MAGNITUDE:g} ({unit})"
+        )
+    value = float(value)
+    rule = meta["rule"]
+    if not math.isfinite(value):
+        raise ParameterError(f"parameter {name!r} = {value!r} is not finite; a finite number is allowed")
+    if abs(value) > MAX_MAGNITUDE:
+        raise ParameterError(
+            f"parameter {name!r} = {value!r} is not allowed: its magnitude must be <= {MAX_MAGNITUDE:g} ({unit}); "
+            f"plausible: {meta['plausible'].text()}"
+        )
+    if rule == POSITIVE and value < MIN_POSITIVE:
+        what = "> 0" if value <= 0.0 else f">= {MIN_POSITIVE:g}, the model divides by it"
+        raise ParameterError(f"parameter {name!r} = {value!r} is not allowed: it must be {what} ({unit})")
+    if rule == NONNEGATIVE and value < 0.0:
+        raise ParameterError(f"parameter {name!r} = {value!r} is not allowed: it must be >= 0 ({unit})")
+    return value
 
 
 @dataclasses.dataclass(frozen=True)
@@ -45,28 +164,35 @@ class Parameters:
     """A complete, validated parameter set of the lateral model.
 
     Defaults are the baseline of Table 2.  Suspension values are per element
-    as the design note reads them: primary values per axle box (two boxes per
+    as docs/model.md reads them: primary values per axle box (two boxes per
     wheelset, at ``y = ±b``), secondary vertical values per spring (a pair at
     ``y = ±p`` for each carbody on a truck), creep coefficients per wheel,
     ``W_app`` per wheel.
 
     Use :meth:`replace` to derive a new set; instances are immutable and
-    validated on construction (:class:`ValueError` names the parameter, its
-    value and what is allowed).
+    validated on construction: a value that makes the model meaningless (not
+    a number, not finite, negative where a size or a mass is meant, zero
+    where the model divides by it, magnitude above :data:`MAX_MAGNITUDE`)
+    raises :class:`~railstab.errors.ParameterError` (a :class:`ValueError`)
+    naming the parameter, its value and what is allowed; a value outside its
+    plausible range (``fields(Parameters)[i].metadata["plausible"]``, listed
+    by :func:`parameter_info` and ``railstab params``) is used with a
+    :class:`~railstab.errors.ParameterWarning` naming the parameter, the value
+    and the range.
     """
 
     # Masses and inertias
-    m_c: float = _p(25000.0, "kg", "mass of carbody", POSITIVE)
-    m_t: float = _p(5000.0, "kg", "mass of truck frame", POSITIVE)
-    m_w: float = _p(2000.0, "kg", "wheelset mass", POSITIVE)
-    m_j: float = _p(250.0, "kg", "mass of articulation joint", NONNEGATIVE)
-    I_cx: float = _p(5.625e5, "kg·m²", "carbody roll moment of inertia", POSITIVE)
-    I_cz: float = _p(6.625e5, "kg·m²", "carbody yaw moment of inertia", POSITIVE)
-    I_tx: float = _p(1740.0, "kg·m²", "truck frame roll moment of inertia", POSITIVE)
-    I_tz: float = _p(7630.0, "kg·m²", "truck frame yaw moment of inertia", POSITIVE)
-    I_wx: float = _p(1500.0, "kg·m²", "wheelset roll moment of inertia", NONNEGATIVE)
-    I_wy: float = _p(140.0, "kg·m²", "wheelset pitch (spin) moment of inertia", NONNEGATIVE)
-    I_wz: float = _p(1500.0, "kg·m²", "wheelset yaw moment of inertia", POSITIVE)
+    m_c: float = _p(25000.0, "kg", "mass of carbody", POSITIVE, MASS)
+    m_t: float = _p(5000.0, "kg", "mass of truck frame", POSITIVE, MASS)
+    m_w: float = _p(2000.0, "kg", "wheelset mass", POSITIVE, MASS)
+    m_j: float = _p(250.0, "kg", "mass of articulation joint", NONNEGATIVE, MASS0)
+    I_cx: float = _p(5.625e5, "kg·m²", "carbody roll moment of inertia", POSITIVE, INERTIA)
+    I_cz: float = _p(6.625e5, "kg·m²", "carbody yaw moment of inertia", POSITIVE, INERTIA)
+    I_tx: float = _p(1740.0, "kg·m²", "truck frame roll moment of inertia", POSITIVE, INERTIA)
+    I_tz: float = _p(7630.0, "kg·m²", "truck frame yaw moment of inertia", POSITIVE, INERTIA)
+    I_wx: float = _p(1500.0, "kg·m²", "wheelset roll moment of inertia", NONNEGATIVE, INERTIA0)
+    I_wy: float = _p(140.0, "kg·m²", "wheelset pitch (spin) moment of inertia", NONNEGATIVE, INERTIA0)
+    I_wz: float = _p(1500.0, "kg·m²", "wheelset yaw moment of inertia", POSITIVE, INERTIA)
     # Secondary suspension
     k_sz: float = _p(
         2.936e6,
@@ -74,85 +200,86 @@ class Parameters:
         "secondary vertical spring stiffness, one spring at y = ±p "
         "(nomenclature: inter-car yaw stiffness)",
         NONNEGATIVE,
+        STIFF,
     )
-    C_sz: float = _p(3.93e4, "N·s/m", "secondary vertical damping, one damper at y = ±p", NONNEGATIVE)
-    k_sy: float = _p(3.57e5, "N/m", "joint-to-truck lateral suspension stiffness", NONNEGATIVE)
-    C_sy: float = _p(7.845e4, "N·s/m", "joint-to-truck lateral suspension damping", NONNEGATIVE)
-    k_jtf: float = _p(1.76e5, "N·m/rad", "female joint-to-truck yaw stiffness", NONNEGATIVE)
-    k_jtm: float = _p(1.76e5, "N·m/rad", "male joint-to-truck yaw stiffness", NONNEGATIVE)
-    C_jtf: float = _p(2.4e5, "N·m·s/rad", "female joint-to-truck yaw damping", NONNEGATIVE)
-    C_jtm: float = _p(2.4e5, "N·m·s/rad", "male joint-to-truck yaw damping", NONNEGATIVE)
+    C_sz: float = _p(3.93e4, "N·s/m", "secondary vertical damping, one damper at y = ±p", NONNEGATIVE, DAMP)
+    k_sy: float = _p(3.57e5, "N/m", "joint-to-truck lateral suspension stiffness", NONNEGATIVE, STIFF)
+    C_sy: float = _p(7.845e4, "N·s/m", "joint-to-truck lateral suspension damping", NONNEGATIVE, DAMP)
+    k_jtf: float = _p(1.76e5, "N·m/rad", "female joint-to-truck yaw stiffness", NONNEGATIVE, ROT_STIFF)
+    k_jtm: float = _p(1.76e5, "N·m/rad", "male joint-to-truck yaw stiffness", NONNEGATIVE, ROT_STIFF)
+    C_jtf: float = _p(2.4e5, "N·m·s/rad", "female joint-to-truck yaw damping", NONNEGATIVE, ROT_DAMP)
+    C_jtm: float = _p(2.4e5, "N·m·s/rad", "male joint-to-truck yaw damping", NONNEGATIVE, ROT_DAMP)
     # Car-to-car connections
-    k_cx: float = _p(0.0, "N·m/rad", "inter-body roll stiffness", NONNEGATIVE)
-    k_cz: float = _p(0.0, "N·m/rad", "inter-body yaw stiffness", NONNEGATIVE)
-    C_cx: float = _p(0.0, "N·m·s/rad", "inter-body roll damping", NONNEGATIVE)
-    C_cz: float = _p(0.0, "N·m·s/rad", "inter-body yaw damping", NONNEGATIVE)
+    k_cx: float = _p(0.0, "N·m/rad", "inter-body roll stiffness", NONNEGATIVE, ROT_STIFF)
+    k_cz: float = _p(0.0, "N·m/rad", "inter-body yaw stiffness", NONNEGATIVE, ROT_STIFF)
+    C_cx: float = _p(0.0, "N·m·s/rad", "inter-body roll damping", NONNEGATIVE, ROT_DAMP)
+    C_cz: float = _p(0.0, "N·m·s/rad", "inter-body yaw damping", NONNEGATIVE, ROT_DAMP)
     # Primary suspension (per axle box)
-    k_px: float = _p(6.8e6, "N/m", "primary longitudinal stiffness, per axle box", NONNEGATIVE)
-    k_py: float = _p(3.92e6, "N/m", "primary lateral stiffness, per axle box", NONNEGATIVE)
-    k_pz: float = _p(5.756e5, "N/m", "primary vertical stiffness, per axle box", NONNEGATIVE)
-    C_px: float = _p(2.5e4, "N·s/m", "primary longitudinal damping, per axle box", NONNEGATIVE)
-    C_py: float = _p(2.5e4, "N·s/m", "primary lateral damping, per axle box", NONNEGATIVE)
-    C_pz: float = _p(3.92e4, "N·s/m", "primary vertical damping, per axle box", NONNEGATIVE)
+    k_px: float = _p(6.8e6, "N/m", "primary longitudinal stiffness, per axle box", NONNEGATIVE, STIFF)
+    k_py: float = _p(3.92e6, "N/m", "primary lateral stiffness, per axle box", NONNEGATIVE, STIFF)
+    k_pz: float = _p(5.756e5, "N/m", "primary vertical stiffness, per axle box", NONNEGATIVE, STIFF)
+    C_px: float = _p(2.5e4, "N·s/m", "primary longitudinal damping, per axle box", NONNEGATIVE, DAMP)
+    C_py: float = _p(2.5e4, "N·s/m", "primary lateral damping, per axle box", NONNEGATIVE, DAMP)
+    C_pz: float = _p(3.92e4, "N·s/m", "primary vertical damping, per axle box", NONNEGATIVE, DAMP)
     # Wheel-rail contact
-    f_11: float = _p(6.55e6, "N", "lateral creep coefficient, per wheel", NONNEGATIVE)
-    f_12: float = _p(2.396e4, "N·m", "lateral-spin creep coefficient, per wheel", NONNEGATIVE)
-    f_22: float = _p(0.0, "N·m²", "spin creep coefficient, per wheel", NONNEGATIVE)
-    f_33: float = _p(8.15e6, "N", "longitudinal creep coefficient, per wheel", NONNEGATIVE)
-    lam: float = _p(0.025, "1", "wheel conicity λ", NONNEGATIVE)
-    Delta: float = _p(0.025, "1", "contact angle coefficient Δ", NONNEGATIVE)
-    Gamma: float = _p(0.025, "1", "roll angle coefficient Γ", NONNEGATIVE)
-    delta_0: float = _p(0.0, "rad", "contact angle offset δ₀", ANY)
-    W_app: float = _p(1.5e5, "N", "applied vertical load, per wheel", NONNEGATIVE)
-    r_0: float = _p(0.45, "m", "centred rolling radius", POSITIVE)
+    f_11: float = _p(6.55e6, "N", "lateral creep coefficient, per wheel", NONNEGATIVE, CREEP)
+    f_12: float = _p(2.396e4, "N·m", "lateral-spin creep coefficient, per wheel", NONNEGATIVE, CREEP_SPIN)
+    f_22: float = _p(0.0, "N·m²", "spin creep coefficient, per wheel", NONNEGATIVE, CREEP_SPIN2)
+    f_33: float = _p(8.15e6, "N", "longitudinal creep coefficient, per wheel", NONNEGATIVE, CREEP)
+    lam: float = _p(0.025, "1", "wheel conicity λ", NONNEGATIVE, SLOPE)
+    Delta: float = _p(0.025, "1", "contact angle coefficient Δ", NONNEGATIVE, SLOPE)
+    Gamma: float = _p(0.025, "1", "roll angle coefficient Γ", NONNEGATIVE, SLOPE)
+    delta_0: float = _p(0.0, "rad", "contact angle offset δ₀", ANY, ANGLE)
+    W_app: float = _p(1.5e5, "N", "applied vertical load, per wheel", NONNEGATIVE, LOAD)
+    r_0: float = _p(0.45, "m", "centred rolling radius", POSITIVE, RADIUS)
     # Geometry
-    a: float = _p(0.7175, "m", "track semi-gauge", POSITIVE)
-    b: float = _p(0.95, "m", "lateral semi-distance between primary suspensions", POSITIVE)
-    p: float = _p(0.95, "m", "lateral semi-distance between secondary suspensions", POSITIVE)
-    S_f: float = _p(10.8, "m", "distance from car cg to male (front) joint", NONNEGATIVE)
-    S_r: float = _p(10.8, "m", "distance from car cg to female (rear) joint", NONNEGATIVE)
-    d_f: float = _p(1.25, "m", "distance from truck cg to front wheelset", NONNEGATIVE)
-    d_r: float = _p(1.25, "m", "distance from truck cg to rear wheelset", NONNEGATIVE)
-    h_3: float = _p(0.365, "m", "height of joint lateral suspension above truck cg", ANY)
-    h_4: float = _p(0.365, "m", "depth of primary lateral suspension below truck cg", ANY)
-    h_f: float = _p(0.36, "m", "height of carbody cg above its front joint", ANY)
-    h_r: float = _p(0.36, "m", "height of carbody cg above its rear joint", ANY)
+    a: float = _p(0.7175, "m", "track semi-gauge", POSITIVE, GAUGE)
+    b: float = _p(0.95, "m", "lateral semi-distance between primary suspensions", POSITIVE, SEMI_WIDTH)
+    p: float = _p(0.95, "m", "lateral semi-distance between secondary suspensions", POSITIVE, SEMI_WIDTH)
+    S_f: float = _p(10.8, "m", "distance from car cg to male (front) joint", NONNEGATIVE, CAR_LENGTH)
+    S_r: float = _p(10.8, "m", "distance from car cg to female (rear) joint", NONNEGATIVE, CAR_LENGTH)
+    d_f: float = _p(1.25, "m", "distance from truck cg to front wheelset", NONNEGATIVE, TRUCK_LENGTH)
+    d_r: float = _p(1.25, "m", "distance from truck cg to rear wheelset", NONNEGATIVE, TRUCK_LENGTH)
+    h_3: float = _p(0.365, "m", "height of joint lateral suspension above truck cg", ANY, HEIGHT)
+    h_4: float = _p(0.365, "m", "depth of primary lateral suspension below truck cg", ANY, HEIGHT)
+    h_f: float = _p(0.36, "m", "height of carbody cg above its front joint", ANY, HEIGHT)
+    h_r: float = _p(0.36, "m", "height of carbody cg above its rear joint", ANY, HEIGHT)
     # Vertical and curving models of the paper: kept, unused by the lateral model
-    C_srf: float = _p(0.0, "N·s/m", "front secondary damping of the curving model", NONNEGATIVE, False)
-    C_srr: float = _p(0.0, "N·s/m", "rear secondary damping of the curving model", NONNEGATIVE, False)
-    c_f: float = _p(0.36, "m", "front side spring to car cg distance (vertical model)", NONNEGATIVE, False)
-    c_r: float = _p(0.36, "m", "rear side spring to car cg distance (vertical model)", NONNEGATIVE, False)
-    T_f: float = _p(5.0, "m", "front dimension of the vertical model", NONNEGATIVE, False)
-    T_r: float = _p(5.0, "m", "rear dimension of the vertical model", NONNEGATIVE, False)
-    a_tf: float = _p(1.25, "m", "front truck cg to secondary vertical suspension", NONNEGATIVE, False)
-    a_tr: float = _p(1.25, "m", "rear truck cg to secondary vertical suspension", NONNEGATIVE, False)
+    C_srf: float = _p(0.0, "N·s/m", "front secondary damping of the curving model", NONNEGATIVE, DAMP, False)
+    C_srr: float = _p(0.0, "N·s/m", "rear secondary damping of the curving model", NONNEGATIVE, DAMP, False)
+    c_f: float = _p(0.36, "m", "front side spring to car cg distance (vertical model)", NONNEGATIVE, CAR_LENGTH, False)
+    c_r: float = _p(0.36, "m", "rear side spring to car cg distance (vertical model)", NONNEGATIVE, CAR_LENGTH, False)
+    T_f: float = _p(5.0, "m", "front dimension of the vertical model", NONNEGATIVE, CAR_LENGTH, False)
+    T_r: float = _p(5.0, "m", "rear dimension of the vertical model", NONNEGATIVE, CAR_LENGTH, False)
+    a_tf: float = _p(1.25, "m", "front truck cg to secondary vertical suspension", NONNEGATIVE, TRUCK_LENGTH, False)
+    a_tr: float = _p(1.25, "m", "rear truck cg to secondary vertical suspension", NONNEGATIVE, TRUCK_LENGTH, False)
 
     def __post_init__(self) -> None:
+        implausible = []
         for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ValueError(
-                    f"parameter {f.name!r} = {value!r} is not a number; "
-                    f"a real number in {f.metadata['unit']} is allowed"
-                )
-            value = float(value)
+            value = _checked_number(f.name, getattr(self, f.name), f.metadata)
             object.__setattr__(self, f.name, value)
-            rule = f.metadata["rule"]
-            if not math.isfinite(value):
-                raise ValueError(f"parameter {f.name!r} = {value!r} is not finite; a finite number is allowed")
-            if rule == POSITIVE and value <= 0.0:
-                raise ValueError(
-                    f"parameter {f.name!r} = {value!r} is not allowed: it must be > 0 ({f.metadata['unit']})"
-                )
-            if rule == NONNEGATIVE and value < 0.0:
-                raise ValueError(
-                    f"parameter {f.name!r} = {value!r} is not allowed: it must be >= 0 ({f.metadata['unit']})"
-                )
+            if value not in f.metadata["plausible"]:
+                implausible.append((f, value))
         for pair in (("S_f", "S_r"), ("d_f", "d_r")):
             total = getattr(self, pair[0]) + getattr(self, pair[1])
-            if total <= 0.0:
-                raise ValueError(
-                    f"parameters {pair[0]!r} + {pair[1]!r} = {total!r} is not allowed: the sum must be > 0 (m)"
+            if total < MIN_POSITIVE:
+                raise ParameterError(
+                    f"parameters {pair[0]!r} + {pair[1]!r} = {total!r} is not allowed: "
+                    f"the sum must be >= {MIN_POSITIVE:g} (m)"
+                )
+        if implausible:
+            import warnings
+
+            for f, value in implausible:
+                rng = f.metadata["plausible"]
+                unit = "" if f.metadata["unit"] == "1" else f" {f.metadata['unit']}"
+                warnings.warn(
+                    ParameterWarning(
+                        f"parameter {f.name!r} = {value!r}{unit} is outside its plausible range "
+                        f"{rng.text()}{unit} ({rng.why}); the value is used as given"
+                    ),
+                    stacklevel=4,
                 )
 
     @classmethod
@@ -162,7 +289,7 @@ class Parameters:
 
     @classmethod
     def check_names(cls, names: Any) -> None:
-        """Raise :class:`ValueError` for the first name that is not a parameter."""
+        """Raise :class:`~railstab.errors.ParameterError` for the first name that is not a parameter."""
         valid = cls.names()
         for name in names:
             if name not in valid:
@@ -170,7 +297,7 @@ class Parameters:
                 if not close:
                     close = [v for v in valid if v.lower() == str(name).lower()]
                 hint = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
-                raise ValueError(f"unknown parameter {name!r}{hint} (see `railstab params` for the names)")
+                raise ParameterError(f"unknown parameter {_short(name)}{hint} (see `railstab params` for the names)")
 
     def replace(self, **changes: float) -> Parameters:
         """Return a new parameter set with ``changes`` applied (validated)."""
@@ -197,7 +324,7 @@ class Parameters:
         if not fill_from_baseline:
             missing = [n for n in cls.names() if n not in values]
             if missing:
-                raise ValueError(
+                raise ParameterError(
                     f"missing parameters: {', '.join(missing)} (no baseline fill-in was requested)"
                 )
         return cls(**dict(values))
@@ -209,19 +336,55 @@ def baseline() -> Parameters:
 
 
 def parameter_info() -> list[dict[str, Any]]:
-    """Name, baseline value, unit, meaning and rule of every parameter."""
+    """Name, baseline value, unit, meaning, rule and plausible range of every parameter.
+
+    ``plausible`` is ``[low, high]`` (SI units), ``plausible_zero_ok`` says
+    whether 0 is plausible too, and ``plausible_text`` is the range as text.
+    """
     base = baseline()
-    return [
-        {
-            "name": f.name,
-            "value": getattr(base, f.name),
-            "unit": f.metadata["unit"],
-            "doc": f.metadata["doc"],
-            "rule": f.metadata["rule"],
-            "used_by_lateral_model": f.metadata["used"],
-        }
-        for f in dataclasses.fields(Parameters)
-    ]
+    rows = []
+    for f in dataclasses.fields(Parameters):
+        rng = f.metadata["plausible"]
+        rows.append(
+            {
+                "name": f.name,
+                "value": getattr(base, f.name),
+                "unit": f.metadata["unit"],
+                "doc": f.metadata["doc"],
+                "rule": f.metadata["rule"],
+                "plausible": [rng.low, rng.high],
+                "plausible_zero_ok": rng.zero_ok,
+                "plausible_text": rng.text(),
+                "used_by_lateral_model": f.metadata["used"],
+            }
+        )
+    return rows
+
+
+def plausible_range(name: str) -> PlausibleRange:
+    """The plausible range of parameter ``name`` (:class:`ParameterError` for an unknown name)."""
+    Parameters.check_names([name])
+    return next(f.metadata["plausible"] for f in dataclasses.fields(Parameters) if f.name == name)
+
+
+def _read_bounded(path: Path) -> str:
+    """The text of ``path``, read with at most :data:`MAX_FILE_BYTES` + 1 bytes."""
+    try:
+        with open(path, "rb") as handle:
+            raw = handle.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise ParameterError(f"cannot read parameter file {str(path)!r}: {exc.strerror or exc}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise ParameterError(
+            f"parameter file {str(path)!r} is larger than the limit of {MAX_FILE_BYTES} bytes (1 MiB); "
+            "a complete parameter file is about 5 kB"
+        )
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ParameterError(
+            f"parameter file {str(path)!r} is not UTF-8 text (byte {exc.start}); a TOML file is expected"
+        ) from None
 
 
 def load_toml(path: str | Path, *, fill_from_baseline: bool = True) -> Parameters:
@@ -230,28 +393,38 @@ def load_toml(path: str | Path, *, fill_from_baseline: bool = True) -> Parameter
     A ``[parameters]`` table is accepted too.  Names not in the file come from
     Table 2 (with a :class:`BaselineFillWarning` that names them) unless
     ``fill_from_baseline`` is false, when they are an error.  Every problem
-    (syntax, unknown key, wrong type, bad value) raises :class:`ValueError`
+    (unreadable, larger than :data:`MAX_FILE_BYTES`, not UTF-8, syntax,
+    nesting too deep for the parser, unknown key, wrong type, bad value)
+    raises :class:`~railstab.errors.ParameterError` (a :class:`ValueError`)
     naming the file and the key.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ValueError(f"cannot read parameter file {str(path)!r}: {exc.strerror or exc}") from exc
+    text = _read_bounded(path)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"parameter file {str(path)!r} is not valid TOML: {exc}") from exc
+        raise ParameterError(f"parameter file {str(path)!r} is not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ParameterError(
+            f"parameter file {str(path)!r}: arrays or tables are nested too deeply to read; "
+            "a parameter file holds plain 'name = number' lines"
+        ) from None
     if set(data) == {"parameters"} and isinstance(data["parameters"], dict):
         data = data["parameters"]
     data = {k: v for k, v in data.items() if k != "railstab_version"}
     for key, value in data.items():
         if isinstance(value, dict):
-            raise ValueError(f"parameter file {str(path)!r}: key {key!r} is a table; a number is expected")
+            raise ParameterError(
+                f"parameter file {str(path)!r}: key {_short(key)} is a table; a number is expected"
+            )
+        if isinstance(value, list):
+            raise ParameterError(
+                f"parameter file {str(path)!r}: key {_short(key)} is an array; a number is expected"
+            )
     try:
         params = Parameters.from_dict(data, fill_from_baseline=fill_from_baseline)
-    except ValueError as exc:
-        raise ValueError(f"parameter file {str(path)!r}: {exc}") from exc
+    except ParameterError as exc:
+        raise ParameterError(f"parameter file {str(path)!r}: {exc}") from None
     missing = [n for n in Parameters.names() if n not in data]
     if missing:
         import warnings
@@ -265,6 +438,15 @@ def load_toml(path: str | Path, *, fill_from_baseline: bool = True) -> Parameter
             stacklevel=2,
         )
     return params
+
+
+def _short(value: Any) -> str:
+    """A bounded ``repr`` (long strings and deep or long containers shortened)."""
+    import reprlib
+
+    r = reprlib.Repr()
+    r.maxstring, r.maxother, r.maxlevel, r.maxlist, r.maxdict = 60, 60, 3, 4, 4
+    return r.repr(value)
 
 
 def dump_toml(params: Parameters, path: str | Path | None = None) -> str:
