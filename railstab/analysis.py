@@ -2,9 +2,9 @@
 parameter sweeps.
 
 Conventions (design note, "Stability"): eigenvalues ``s`` of ``A(V)``;
-frequency ``|Im s| / 2π`` in Hz; damping ratio ``−Re s / |s|``; roots with
-``|s|`` below ``1e-8`` of the largest are neutral and are reported but not
-counted when judging stability.  Speeds are in m/s in this API; results also
+frequency ``|Im s| / 2π`` in Hz; damping ratio ``−Re s / |s|``; the
+structural zero roots (:mod:`railstab.neutral`) are neutral and are reported
+but not counted when judging stability.  Speeds are in m/s in this API; results also
 give km/h.
 """
 
@@ -49,7 +49,6 @@ __all__ = [
     "growth_rate",
     "DEFAULT_SPEED_RANGE",
     "SPARSE_THRESHOLD_DOF",
-    "NEUTRAL_TOLERANCE",
 ]
 
 DEFAULT_SPEED_RANGE = (50.0 * KMH, 600.0 * KMH)
@@ -62,7 +61,6 @@ SPLIT_BELOW = 25.0 * KMH
 # above this condition number of M (1e-4 / machine epsilon) results say M is
 # nearly singular: M⁻¹ then loses more than twelve of its sixteen digits
 ILL_CONDITIONED_MASS = 1e-4 / np.finfo(float).eps
-NEUTRAL_TOLERANCE = 1e-8
 
 
 def _normalise_shape(vector: np.ndarray) -> tuple[np.ndarray, int]:
@@ -73,10 +71,8 @@ def _normalise_shape(vector: np.ndarray) -> tuple[np.ndarray, int]:
     return vector / vector[k], k
 
 
-def _neutral_mask(eigenvalues: np.ndarray) -> np.ndarray:
-    size = np.abs(eigenvalues)
-    scale = size.max() if size.size else 0.0
-    return size < NEUTRAL_TOLERANCE * scale
+def _neutral_mask(model: LateralModel, speed: float, eigenvalues: np.ndarray) -> np.ndarray:
+    return model.neutral_roots.mask(eigenvalues, model.parts.damping(speed))
 
 
 def _eig(model: LateralModel, speed: float, vectors: bool):
@@ -105,17 +101,17 @@ def modes(model: LateralModel, speed: float) -> ModalResult:
     for j in range(2 * n):
         shapes[:, j], _ = _normalise_shape(vectors[:n, j])
     freq, zeta = frequency_damping(values)
-    return ModalResult(
-        speed, values, freq, zeta, shapes, _neutral_mask(values), tuple(model.dof_labels), provenance_of(model)
-    )
+    neutral = _neutral_mask(model, speed, values)
+    return ModalResult(speed, values, freq, zeta, shapes, neutral, tuple(model.dof_labels), provenance_of(model))
 
 
 @single_blas_thread()
 def growth_rate(model: LateralModel, speed: float) -> float:
     """Largest real part of the non-neutral eigenvalues at ``speed`` (1/s);
     positive means unstable."""
-    values, _ = _eig(model, check_speed(speed), vectors=False)
-    values = values[~_neutral_mask(values)]
+    speed = check_speed(speed)
+    values, _ = _eig(model, speed, vectors=False)
+    values = values[~_neutral_mask(model, speed, values)]
     return float(values.real.max())
 
 
@@ -335,7 +331,7 @@ class _Spectrum:
             self.condition = None
             self.right = self.left = None
         self.values = values
-        self.live = ~_neutral_mask(values)
+        self.live = ~_neutral_mask(model, speed, values)
         self.sigma = float(values.real[self.live].max()) if self.live.any() else -math.inf
 
     def error(self, j: int) -> float | None:

@@ -26,6 +26,7 @@ from functools import cached_property
 import numpy as np
 
 from .elements import Assembly, Body, SystemParts
+from .neutral import NeutralRoots, neutral_roots
 from .parameters import Parameters, baseline
 
 __all__ = [
@@ -166,6 +167,12 @@ class LateralModel:
     @property
     def K_g(self) -> np.ndarray:
         return self.parts.K_g
+
+    @cached_property
+    def neutral_roots(self) -> NeutralRoots:
+        """The model's structural zero roots (:mod:`railstab.neutral`): the
+        rule that decides which roots are neutral at any speed."""
+        return neutral_roots(self.parts.M, self.parts.stiffness())
 
     @cached_property
     def _M_inv(self) -> np.ndarray:

@@ -46,6 +46,7 @@ import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from .neutral import NeutralRoots, neutral_roots
 from .threads import single_blas_thread
 
 __all__ = [
@@ -399,6 +400,9 @@ class NearAxisSpectrum:
         Whether they do.
     arnoldi_runs, factorizations : int
         Work done.
+    neutral : ndarray of bool
+        The structural zero roots among ``values`` (:mod:`railstab.neutral`);
+        ``assessed`` holds none of them.
     """
 
     speed: float
@@ -411,10 +415,13 @@ class NearAxisSpectrum:
     covered: bool
     arnoldi_runs: int
     factorizations: int
+    neutral: np.ndarray
 
     @property
     def sigma(self) -> float:
-        return float(self.values.real.max()) if self.values.size else -math.inf
+        """Largest real part of the non-neutral roots found (1/s)."""
+        live = self.values[~self.neutral]
+        return float(live.real.max()) if live.size else -math.inf
 
 
 def _arnoldi_disk(pencil: QuadraticPencil, speed: float, omega: float, k: int) -> tuple[np.ndarray, np.ndarray, float]:
@@ -455,6 +462,7 @@ def near_axis_spectrum(
     hint: Sequence[Disk] | None = None,
     max_disks: int = 60,
     top_k: int | None = 10,
+    neutral: NeutralRoots | None = None,
 ) -> NearAxisSpectrum:
     """Every root within disks centred on the imaginary axis whose union
     covers ``i[band[0], band[1]]`` (rad/s), with the least damped roots of
@@ -594,9 +602,12 @@ def near_axis_spectrum(
     rest = _dedupe_values(rest)
     values = np.concatenate([np.array([g.value for g in good], complex), rest])
     slopes = np.concatenate([np.array([g.slope.real for g in good]), np.full(rest.size, np.nan)])
+    is_neutral = neutral.mask(values, pencil.damping(speed))
+    good = [g for g, z in zip(good, is_neutral[: len(good)]) if not z]
+    unresolved = [r for r in unresolved if not abs(r.value) <= neutral.bound]
     return NearAxisSpectrum(
         float(speed), values, slopes, good, _dedupe_roots(unresolved), disks, (lo, hi), first_gap() >= hi,
-        work["runs"], work["lu"],
+        work["runs"], work["lu"], is_neutral,
     )
 
 
@@ -670,6 +681,7 @@ def sparse_critical_search(model: Any, lo: float, hi: float, tol: float, band_hz
     from .analysis import _Found
 
     pencil = QuadraticPencil.from_model(model, sparse=True)
+    neutral = neutral_roots(pencil.M, pencil.K)
     band = (2 * math.pi * band_hz[0], 2 * math.pi * band_hz[1])
     counts = {"sparse_spectra": 0, "partial": 0, "arnoldi_runs": 0, "factorizations": 0}
     warnings = [
@@ -685,7 +697,7 @@ def sparse_critical_search(model: Any, lo: float, hi: float, tol: float, band_hz
 
     def spectrum(v: float) -> NearAxisSpectrum:
         nonlocal hint
-        s = near_axis_spectrum(pencil, v, band, k=k, hint=hint)
+        s = near_axis_spectrum(pencil, v, band, k=k, hint=hint, neutral=neutral)
         counts["sparse_spectra"] += 1
         counts["arnoldi_runs"] += s.arnoldi_runs
         counts["factorizations"] += s.factorizations
@@ -729,7 +741,7 @@ def sparse_critical_search(model: Any, lo: float, hi: float, tol: float, band_hz
         certifying a speed where the cluster is visibly still unstable."""
         w = abs(root.value.imag)
         s = near_axis_spectrum(pencil, v, (w - 1e-9 * max(1.0, w), w), k=k,
-                               hint=[Disk(w, 0.0, root.gamma, k)], top_k=None)
+                               hint=[Disk(w, 0.0, root.gamma, k)], top_k=None, neutral=neutral)
         counts["partial"] += 1
         counts["arnoldi_runs"] += s.arnoldi_runs
         counts["factorizations"] += s.factorizations
