@@ -61,6 +61,7 @@ import numpy as np
 from . import __version__
 from . import studies as st
 from .analysis import SweepResult
+from .output import LOCK_TIMEOUT_S, OutputError, StagedOutput, Writer
 from .parameters import Parameters, baseline, dump_toml, load_toml
 
 __all__ = ["reproduce", "Reproduction", "process_pool", "main"]
@@ -278,13 +279,17 @@ def reproduce(
     workers: int | None = None,
     max_in_flight: int | None = None,
     progress: bool = True,
+    force: bool = False,
+    lock_timeout: float = LOCK_TIMEOUT_S,
 ) -> Reproduction:
     """Compute every study and write figures, tables and the report to ``out``.
 
     Parameters
     ----------
     out : str or Path
-        Output directory (created).
+        Output directory (created, with missing parents).  It may be missing,
+        empty, or a previous railstab output (which is replaced); anything
+        else is refused unless ``force``.  See "Output files" below.
     n_cars : int
         Cars of the trainset (the paper's consist has 10).
     quick : bool
@@ -305,6 +310,58 @@ def reproduce(
         for the pool made here, unlimited for a given executor.
     progress : bool
         Show a tqdm progress bar on stderr.
+    force : bool
+        Write into a directory that holds files other than an unchanged
+        railstab output: railstab's files replace the entries of the same
+        names one by one (a symlink is replaced, not followed), every other
+        entry is kept.  ``railstab reproduce --force``.
+    lock_timeout : float
+        Seconds to wait while another run writes to the same directory,
+        before refusing.
+
+    Returns
+    -------
+    Reproduction
+        The data computed and the files written.
+
+    Raises
+    ------
+    railstab.output.OutputError
+        (an :class:`~railstab.errors.InputError`) when ``out`` is refused
+        or cannot be written; the checks that need no computation run before
+        it.  Its message says where the results are when they were computed
+        but could not be put in place: ``exc.kept`` is that directory, and
+        ``exc.reproduction`` the :class:`Reproduction` in memory.
+
+    Output files
+    ------------
+    Nothing of the user's is overwritten or lost (:mod:`railstab.output`):
+
+    - The files are written into a new directory beside ``out``
+      (``.NAME.railstab-new-XXXX``, same file system) and renamed into place
+      in one step, with a manifest ``.railstab-output.json`` (version, size
+      and SHA-256 of each file) written last; a previous railstab output is
+      exchanged for the new set atomically and then removed.  An interrupt
+      or a disk error before that step leaves ``out`` as it was and says so.
+    - A directory is a previous railstab output when every entry is listed
+      in its manifest and unchanged; a file of the user's, an edited file, a
+      symlink or a subdirectory make it the user's directory: refused
+      without ``force``.  A path that is a file, a mount point, the root,
+      the current directory or a parent of it (without ``force``: a
+      directory rename cannot replace it), ``""``, or a symlink to nothing
+      is refused.
+    - Symlinks in ``out`` itself are resolved once at the start (the
+      directory they lead to is written; the link stays); no symlink inside
+      the directory is ever followed.
+    - A lock file beside ``out`` (``.NAME.railstab-lock``, ``fcntl.flock``)
+      is held for the whole run: a second run into the same directory waits
+      ``lock_timeout`` seconds and is then refused.
+    - ``out``'s parent must take the lock and the new directory before the
+      computation starts, so a read-only place is refused at once.  If
+      writing fails later (e.g. a full disk), the set is written to the
+      system's temporary directory instead and the error names it; if
+      putting the set in place fails, the complete new directory is kept
+      and named.
     """
     from tqdm.auto import tqdm
 
@@ -315,43 +372,47 @@ def reproduce(
     if isinstance(n_cars, bool) or not isinstance(n_cars, (int, np.integer)) or n_cars < 1:
         raise ValueError(f"n_cars = {n_cars!r} is not allowed: a whole number of cars >= 1 is allowed")
     n_cars = int(n_cars)
+    target = StagedOutput(out, force=force, lock_timeout=lock_timeout)
     out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"output directory {str(out)!r} is an existing file")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ValueError(f"cannot create output directory {str(out)!r}: {exc.strerror or exc}") from exc
-
     own = executor is None
     if own:
         n_workers = available_cores() if workers is None else int(workers)
         if n_workers < 1:
             raise ValueError(f"workers = {n_workers!r} is not allowed: at least 1 worker is needed")
-        executor = _InlineExecutor() if n_workers == 1 else process_pool(n_workers)
         workers_text = "in-process" if n_workers == 1 else f"{n_workers} worker processes"
     else:
         workers_text = f"executor {type(executor).__name__}"
-    bar = tqdm(total=0, desc="railstab reproduce", unit="task", file=sys.stderr, disable=not progress, leave=True)
-    serial = isinstance(executor, _InlineExecutor)
     # a pool of ours gets a few calls per worker at a time, so that urgent calls can pass the queue
-    limit = max_in_flight if not own else (None if serial else 2 * n_workers)
+    limit = max_in_flight if not own else (None if n_workers == 1 else 2 * n_workers)
     if limit is not None and limit < 1:
         raise ValueError(f"max_in_flight = {limit!r} is not allowed: at least 1 call must be in flight")
-    counted = _Dispatcher(executor, bar, limit)
-    failed = True
-    try:
-        data = _compute(counted, n_cars=n_cars, params=params, quick=quick, serial=serial)
-        failed = False
-    finally:
-        counted.shutdown(cancel_futures=failed)
-        bar.close()
+    # the output is checked, locked and staged before the computation: a refusal costs nothing
+    with target:
         if own:
-            executor.shutdown(wait=True, cancel_futures=failed)
-    wall_compute = time.perf_counter() - t0
-    result = Reproduction(out, [], 0.0, counted.submitted, workers_text, n_cars, quick, params, data)
-    files = _write(result, wall_compute, t0)
-    result.files = files
+            executor = _InlineExecutor() if n_workers == 1 else process_pool(n_workers)
+        assert executor is not None
+        bar = tqdm(total=0, desc="railstab reproduce", unit="task", file=sys.stderr, disable=not progress, leave=True)
+        serial = isinstance(executor, _InlineExecutor)
+        counted = _Dispatcher(executor, bar, limit)
+        failed = True
+        try:
+            data = _compute(counted, n_cars=n_cars, params=params, quick=quick, serial=serial)
+            failed = False
+        finally:
+            counted.shutdown(cancel_futures=failed)
+            bar.close()
+            if own:
+                executor.shutdown(wait=True, cancel_futures=failed)
+        wall_compute = time.perf_counter() - t0
+        result = Reproduction(out, [], 0.0, counted.submitted, workers_text, n_cars, quick, params, data)
+        written: list[list[Path]] = []
+        try:
+            # written again into the system's temporary directory if the disk fails: keep the last list
+            target.publish(lambda writer: written.append(_write(result, writer, wall_compute, t0)))
+        except OutputError as exc:
+            exc.reproduction = result
+            raise
+    result.files = written[-1]
     result.wall_time_s = time.perf_counter() - t0
     return result
 
@@ -445,12 +506,12 @@ def _num(x: Any) -> str:
 
 
 class _Csv:
-    def __init__(self, out: Path, provenance: list[str], files: list[Path]) -> None:
-        self.out, self.provenance, self.files = out, provenance, files
+    def __init__(self, out: Path, writer: Writer, provenance: list[str], files: list[Path]) -> None:
+        self.out, self.writer, self.provenance, self.files = out, writer, provenance, files
 
     def write(self, name: str, title: str, header: Sequence[str], rows: Iterable[Sequence[Any]]) -> Path:
         path = self.out / name
-        with path.open("w", newline="", encoding="utf-8") as fh:
+        with self.writer.open(name, newline="") as fh:
             for line in [title, *self.provenance]:
                 fh.write(f"# {line}\n")
             w = csv.writer(fh)
@@ -480,19 +541,20 @@ def _fig_name(study: st.FigureStudy) -> str:
     return f"fig{study.figure:02d}_{study.key}"
 
 
-def _write(rep: Reproduction, wall_compute: float, t0: float) -> list[Path]:
+def _write(rep: Reproduction, writer: Writer, wall_compute: float, t0: float) -> list[Path]:
+    """Write every file through ``writer``; returns their paths in ``rep.out``."""
     out, data, params = rep.out, rep.data, rep.params
     files: list[Path] = []
     phash = st.parameter_hash(params)
     toml = out / "params.toml"
-    dump_toml(params, toml)
+    writer.write_text(toml.name, dump_toml(params))
     files.append(toml)
     provenance = [
         f"railstab {__version__}; parameters params.toml, sha256 {phash}; {rep.n_cars} cars; "
         f"{'quick' if rep.quick else 'full'} run",
         "speeds km/h, frequencies Hz, parameters SI units",
     ]
-    table = _Csv(out, provenance, files)
+    table = _Csv(out, writer, provenance, files)
     shape: st.LateralModeShape = data["mode_shape"]
     table.write(
         "fig02_mode_shape.csv",
@@ -613,21 +675,21 @@ def _write(rep: Reproduction, wall_compute: float, t0: float) -> list[Path]:
             for k, o in data["optima"].items()
         ],
     )
-    _figures(rep, files)
-    _report(rep, files, wall_compute, t0, phash)
+    _figures(rep, writer, files)
+    _report(rep, writer, files, wall_compute, t0, phash)
     return files
 
 
-def _figures(rep: Reproduction, files: list[Path]) -> None:
+def _figures(rep: Reproduction, writer: Writer, files: list[Path]) -> None:
     from .plotting import studies as ps
 
     out, data, params = rep.out, rep.data, rep.params
     paper = st.paper_values()
 
     def save(fig: Any, name: str) -> None:
-        path = out / name
-        fig.savefig(path, dpi=110)
-        files.append(path)
+        with writer.open(name, "wb") as fh:
+            fig.savefig(fh, dpi=110, format="png")
+        files.append(out / name)
 
     # Figure 2 is the same mode-shape plot as the notebooks', on a plain Figure
     from matplotlib.figure import Figure
@@ -771,7 +833,7 @@ def _speed_text(r: Any) -> str:
     return f"{r.speed_kmh:.1f}" if r.found else r.outcome.replace("_", " ")
 
 
-def _report(rep: Reproduction, files: list[Path], wall_compute: float, t0: float, phash: str) -> None:
+def _report(rep: Reproduction, writer: Writer, files: list[Path], wall_compute: float, t0: float, phash: str) -> None:
     data, params = rep.data, rep.params
     paper = st.paper_values()
     ten = rep.n_cars == paper["n_cars"]
@@ -1106,11 +1168,9 @@ def _report(rep: Reproduction, files: list[Path], wall_compute: float, t0: float
     listed = sorted(p.name for p in files) + ["report.md", "report.html"]
     doc.p("Files: " + ", ".join(f"`{n}`" for n in listed) + ".")
 
-    md = rep.out / "report.md"
-    md.write_text(doc.markdown(), encoding="utf-8")
-    page = rep.out / "report.html"
-    page.write_text(doc.html(f"railstab {__version__} reproduction of Haque & Nagurka"), encoding="utf-8")
-    files += [md, page]
+    writer.write_text("report.md", doc.markdown())
+    writer.write_text("report.html", doc.html(f"railstab {__version__} reproduction of Haque & Nagurka"))
+    files += [rep.out / "report.md", rep.out / "report.html"]
 
 
 # --- command line -----------------------------------------------------------------------------
@@ -1127,6 +1187,13 @@ def main(args: Any) -> int:
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers {args.workers}: at least 1 worker is needed")
     params = load_toml(args.params) if getattr(args, "params", None) else baseline()
-    result = reproduce(args.out, n_cars=args.cars, quick=args.quick, params=params, workers=args.workers)
+    result = reproduce(
+        args.out,
+        n_cars=args.cars,
+        quick=args.quick,
+        params=params,
+        workers=args.workers,
+        force=bool(getattr(args, "force", False)),
+    )
     print(result.summary)
     return 0
