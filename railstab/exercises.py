@@ -58,6 +58,7 @@ from .studies import TABLE3_CONICITIES
 
 __all__ = [
     "CheckResult",
+    "assert_correct",
     "check_klingel_frequency",
     "check_dof_count",
     "check_rigid_truck_frequency",
@@ -127,6 +128,32 @@ class CheckResult:
     def _repr_markdown_(self) -> str:
         mark = {"correct": "✅", "not yet": "❌", "not answered": "⏳"}[self.status]
         return f"{mark} **{self.exercise} — {self.status}.** {self.message}"
+
+
+def assert_correct(result: CheckResult) -> None:
+    """Raise :class:`AssertionError` unless ``result`` is a correct answer.
+
+    The hidden tests of the nbgrader assignment (``course/source``) grade with
+    it: an autograded test cell earns its points when it runs without an
+    error, so a wrong or missing answer must raise.  The message is the
+    check's own, which never states the expected value.
+
+    Parameters
+    ----------
+    result : CheckResult
+        What a ``check_*`` function returned.
+
+    Raises
+    ------
+    TypeError
+        If ``result`` is not a :class:`CheckResult`.
+    AssertionError
+        If the answer is missing or wrong.
+    """
+    if not isinstance(result, CheckResult):
+        raise TypeError(f"result must be the CheckResult of a check_* function, not {type(result).__name__}")
+    if not (result.answered and result.correct is True):
+        raise AssertionError(str(result))
 
 
 # --- answer parsing ---------------------------------------------------------
