@@ -1,7 +1,26 @@
 """The ``railstab`` command line.
 
-Speeds on the command line are km/h.  Bad input exits with status 2 and one
-line naming the problem (never a traceback).
+Speeds on the command line are km/h.  Exit status:
+
+- 0: done; every warning of the result (and every warning raised while
+  computing it, e.g. a parameter outside its plausible range) is printed as
+  a ``railstab: warning: ...`` line on standard error, in text and in JSON
+  mode alike (JSON also carries the result's warnings in ``"warnings"``);
+- 2: bad input (an argument, a parameter, a parameter file, a request beyond
+  a limit): one line ``railstab: error: ...`` naming the input, its value and
+  what is allowed, never a traceback;
+- 1: the output could not be written (a full disk, a closed or read-only
+  output): one line naming the error;
+- 130: interrupted.
+
+Any other exception is a bug of railstab and is shown with its traceback.
+
+Limits (each refused with status 2 and a line that names it; see
+``docs/edge-cases.md``): :data:`MAX_CARS` cars, speeds from
+:data:`MIN_SPEED_KMH` to :data:`MAX_SPEED_KMH`, at most
+:data:`MAX_GRID_POINTS` points of the critical-speed search grid, at most as
+many ``--workers`` as cores, parameter files up to
+:data:`railstab.parameters.MAX_FILE_BYTES`.
 """
 
 from __future__ import annotations
@@ -9,24 +28,110 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
+import re
 import sys
-from collections.abc import Sequence
+import warnings
+from collections.abc import Iterable, Sequence
+from typing import Any, TextIO
 
 from . import __version__
-from .analysis import critical_speed, modes, ms
+from . import models as _models
+from .analysis import DEFAULT_SCAN_STEP, METHODS, critical_speed, modes, ms
+from .errors import InputError, LimitError
 from .models import MODEL_NAMES, LateralModel, build_model
 from .parameters import BaselineFillWarning, baseline, load_toml, parameter_info
 
-__all__ = ["main", "UsageError"]
+__all__ = ["main", "UsageError", "MAX_CARS", "MAX_SPEED_KMH", "MIN_SPEED_KMH", "MAX_GRID_POINTS", "max_workers"]
+
+#: Largest ``--cars``: the library's ``railstab.models.MAX_CARS`` when it has
+#: one, else 200 (a 200-car consist, 1808 DOF, takes about 0.5 GB to assemble
+#: and about 13 s to search).
+MAX_CARS: int = int(getattr(_models, "MAX_CARS", 200))
+#: Highest speed on the command line (km/h): 170 times the speed record of
+#: 574.8 km/h; beyond it the numbers say nothing about a railway vehicle.
+MAX_SPEED_KMH = 1e5
+#: Lowest speed on the command line (km/h), 2.8 mm/s: the creep damping goes as
+#: 1/V and stays finite.
+MIN_SPEED_KMH = 0.01
+#: Most points of the critical-speed search grid (spacing
+#: ``railstab.analysis.DEFAULT_SCAN_STEP``, 100 km/h): 50-600 km/h needs 7.
+MAX_GRID_POINTS = 1001
 
 
-class UsageError(Exception):
+class UsageError(InputError):
     """A problem with the command line or its input: exit status 2."""
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        # a value such as "-50:600" or "-inf" is a value, not an option: argparse only
+        # takes "-50" and "-.5" for numbers (no option of ours starts with a digit)
+        self._negative_number_matcher = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)
+
     def error(self, message: str) -> None:  # type: ignore[override]
         raise UsageError(message)
+
+
+def max_workers() -> int:
+    """The cores this process may run on: the largest ``--workers``."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return os.cpu_count() or 1
+
+
+# --- output ------------------------------------------------------------------------------------
+
+# ASCII stand-ins for the non-ASCII characters railstab prints, for an output
+# whose encoding cannot show them (LC_ALL=C without UTF-8 mode, PYTHONIOENCODING=ascii)
+_ASCII = str.maketrans(
+    {
+        "λ": "lambda", "Δ": "Delta", "Γ": "Gamma", "δ": "delta", "σ": "sigma", "ε": "eps", "κ": "kappa",
+        "ζ": "zeta", "ω": "omega", "π": "pi", "μ": "mu", "ψ": "psi", "φ": "phi", "θ": "theta",
+        "₀": "_0", "₁": "_1", "₂": "_2", "²": "^2", "³": "^3", "⁻": "^-", "¹": "1", "·": "*", "×": "x",
+        "±": "+/-", "–": "-", "—": "--", "−": "-", "≤": "<=", "≥": ">=", "≈": "~", "→": "->", "‖": "||",
+        "…": "...", "°": " deg", "’": "'", "“": '"', "”": '"',
+    }
+)
+
+
+def _printable(text: str, stream: TextIO) -> str:
+    """``text`` as ``stream`` can encode it: unchanged when it can, else with
+    ASCII stand-ins for Greek letters and symbols (and ``?`` for the rest)."""
+    encoding = getattr(stream, "encoding", None) or "utf-8"
+    try:
+        text.encode(encoding)
+        return text
+    except (UnicodeEncodeError, LookupError):
+        pass
+    text = text.translate(_ASCII)
+    try:
+        return text.encode(encoding, errors="replace").decode(encoding)
+    except LookupError:
+        return text.encode("ascii", errors="replace").decode("ascii")
+
+
+def _write(lines: Iterable[str], stream: TextIO | None = None) -> None:
+    stream = sys.stdout if stream is None else stream
+    for line in lines:
+        stream.write(_printable(line, stream) + "\n")
+    stream.flush()
+
+
+def _say(kind: str, message: str) -> None:
+    """One ``railstab: <kind>: ...`` line on standard error (a multi-line message is joined)."""
+    text = " ".join(str(message).split())
+    _write([f"railstab: {kind}: {text}"], sys.stderr)
+
+
+def _g(value: float, digits: int = 4) -> str:
+    """A number with ``digits`` significant digits (never 138 of them)."""
+    return f"{value:.{digits}g}"
+
+
+# --- arguments ----------------------------------------------------------------------------------
 
 
 def _parse_set(items: Sequence[str]) -> dict[str, float]:
@@ -44,103 +149,172 @@ def _parse_set(items: Sequence[str]) -> dict[str, float]:
     return changes
 
 
+def _speed_kmh(text: str, what: str) -> float:
+    """A speed (km/h) given on the command line, checked against the limits."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise UsageError(f"{what}: {text.strip()!r} is not a number (km/h)") from None
+    if not math.isfinite(value) or value <= 0:
+        raise UsageError(f"{what}: the speed must be a finite number > 0 (km/h)")
+    if value < MIN_SPEED_KMH:
+        raise LimitError(f"{what}: the lowest speed allowed is {MIN_SPEED_KMH:g} km/h")
+    if value > MAX_SPEED_KMH:
+        raise LimitError(f"{what}: the highest speed allowed is {MAX_SPEED_KMH:g} km/h")
+    return value
+
+
 def _parse_range(text: str) -> tuple[float, float]:
     lo_text, sep, hi_text = text.partition(":")
+    what = f"--range {text!r}"
     try:
         lo, hi = float(lo_text), float(hi_text)
     except ValueError:
-        raise UsageError(f"--range {text!r}: expected LO:HI in km/h, e.g. --range 50:600") from None
+        raise UsageError(f"{what}: expected LO:HI in km/h, e.g. --range 50:600") from None
     if not sep or not (math.isfinite(lo) and math.isfinite(hi)) or lo <= 0 or hi <= lo:
-        raise UsageError(f"--range {text!r}: the range must satisfy 0 < LO < HI (km/h)")
+        raise UsageError(f"{what}: the range must satisfy 0 < LO < HI (km/h), e.g. --range 50:600")
+    step_kmh = DEFAULT_SCAN_STEP * 3.6
+    points = math.ceil((hi - lo) / step_kmh) + 1
+    if points > MAX_GRID_POINTS:
+        raise LimitError(
+            f"{what}: the search grid would have {points:.3g} points ({step_kmh:g} km/h apart); "
+            f"the limit is {MAX_GRID_POINTS} points"
+        )
+    _speed_kmh(lo_text, f"{what}: LO")
+    _speed_kmh(hi_text, f"{what}: HI")
     return lo, hi
 
 
 def _add_model_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--model", choices=MODEL_NAMES, default="trainset", help="model to build (default trainset)")
-    parser.add_argument("--cars", type=int, default=10, metavar="N", help="number of cars of a trainset (default 10)")
+    parser.add_argument(
+        "--cars",
+        type=int,
+        default=None,
+        metavar="N",
+        help=f"number of cars of a trainset, 1 to {MAX_CARS} (default 10); only with --model trainset",
+    )
     parser.add_argument(
         "--set", action="append", default=[], metavar="NAME=VALUE", help="change a parameter (SI units); repeatable"
     )
-    parser.add_argument("--params", metavar="FILE.toml", help="parameter file; missing names come from Table 2")
+    parser.add_argument(
+        "--params", metavar="FILE.toml", help="parameter file (at most 1 MiB); missing names come from Table 2"
+    )
     parser.add_argument(
         "--no-end-truck-secondary-yaw",
         dest="end_truck_secondary_yaw",
         action="store_false",
-        help="leave out the secondary springs' yaw resistance at the end trucks (design note)",
+        help="leave out the secondary springs' yaw resistance at the end trucks (docs/model.md)",
     )
     parser.add_argument("--json", action="store_true", help="print JSON instead of text")
 
 
+def _check_cars(cars: int) -> int:
+    if cars < 1:
+        raise UsageError(f"--cars {cars}: a trainset needs at least 1 car")
+    if cars > MAX_CARS:
+        raise LimitError(f"--cars {cars}: the limit is {MAX_CARS} cars")
+    return cars
+
+
 def _model_from_args(args: argparse.Namespace) -> LateralModel:
-    if args.params:
-        import warnings
-
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", BaselineFillWarning)
-            params = load_toml(args.params)
-        for w in caught:
-            print(f"railstab: note: {w.message}", file=sys.stderr)
-    else:
-        params = baseline()
+    if args.cars is not None and args.model != "trainset":
+        raise UsageError(
+            f"--cars {args.cars}: the {args.model} model has no cars; --cars goes with --model trainset"
+        )
+    n_cars = _check_cars(10 if args.cars is None else args.cars)
+    params = load_toml(args.params) if args.params is not None else baseline()
     params = params.replace(**_parse_set(args.set))
-    if args.cars < 1:
-        raise UsageError(f"--cars {args.cars}: a trainset needs at least 1 car")
-    return build_model(args.model, params, n_cars=args.cars, end_truck_secondary_yaw=args.end_truck_secondary_yaw)
+    return build_model(args.model, params, n_cars=n_cars, end_truck_secondary_yaw=args.end_truck_secondary_yaw)
 
 
-def _cmd_critical_speed(args: argparse.Namespace) -> int:
-    model = _model_from_args(args)
+# --- commands -----------------------------------------------------------------------------------
+
+
+def _cmd_critical_speed(args: argparse.Namespace) -> tuple[list[str], tuple[str, ...]]:
     lo, hi = _parse_range(args.range)
-    result = critical_speed(model, (ms(lo), ms(hi)))
+    model = _model_from_args(args)
+    result = critical_speed(model, (ms(lo), ms(hi)), method=args.method)
     if args.json:
         out = {**result.to_dict(), "n_cars": getattr(model, "n_cars", None)}
-        print(json.dumps(out, indent=2))
-    else:
-        print(f"{model!r}: {model.n_dof} DOF")
-        print(result.message)
-        if result.found:
-            print(f"damping ratio {result.damping_ratio:.2e}, {result.eigensolves} eigen-solves")
-    return 0
+        return [json.dumps(out, indent=2)], result.warnings
+    lines = [f"{model!r}: {model.n_dof} DOF", result.message]
+    if result.found:
+        lines.append(
+            f"damping ratio {result.damping_ratio:.2e}, {result.eigensolves} eigen-solves, {result.method} method"
+        )
+    return lines, result.warnings
 
 
-def _cmd_modes(args: argparse.Namespace) -> int:
+def _cmd_modes(args: argparse.Namespace) -> tuple[list[str], tuple[str, ...]]:
+    speed = _speed_kmh(args.speed, "--speed")
     model = _model_from_args(args)
-    if not (math.isfinite(args.speed) and args.speed > 0):
-        raise UsageError(f"--speed {args.speed}: the speed must be a finite number > 0 (km/h)")
-    result = modes(model, ms(args.speed))
+    result = modes(model, ms(speed))
+    notes = tuple(getattr(result, "warnings", ()))
     if args.json:
         out = {
             **model.describe(),
             "n_cars": getattr(model, "n_cars", None),
             **result.to_dict(include_shapes=False),
         }
-        print(json.dumps(out, indent=2))
-        return 0
-    print(f"{model!r} at {args.speed:g} km/h: {len(result.eigenvalues)} eigenvalues")
-    print(f"{'Re s (1/s)':>14} {'Im s (1/s)':>14} {'f (Hz)':>9} {'zeta':>9}  largest element")
+        return [json.dumps(out, indent=2)], notes
+    lines = [
+        f"{model!r} at {_g(speed, 6)} km/h: {len(result.eigenvalues)} eigenvalues",
+        f"{'Re s (1/s)':>14} {'Im s (1/s)':>14} {'f (Hz)':>11} {'zeta (-)':>11}  largest element",
+    ]
     for s, f, z, dof, neutral in zip(
         result.eigenvalues, result.frequencies_hz, result.damping_ratios, result.dominant_dofs, result.neutral
     ):
-        print(f"{s.real:14.5g} {s.imag:14.5g} {f:9.4f} {z:9.4f}  {dof}{'  (neutral)' if neutral else ''}")
-    return 0
+        lines.append(
+            f"{s.real:14.5g} {s.imag:14.5g} {f:11.5g} {z:11.4g}  {dof}{'  (neutral)' if neutral else ''}"
+        )
+    return lines, notes
 
 
-def _cmd_params(args: argparse.Namespace) -> int:
+def _cmd_params(args: argparse.Namespace) -> tuple[list[str], tuple[str, ...]]:
     info = parameter_info()
     if args.json:
-        print(json.dumps(info, indent=2))
-        return 0
+        return [json.dumps(info, indent=2)], ()
+    lines = [f"{'name':8}   {'Table 2':<12} {'unit':10} {'plausible':22} meaning"]
     for row in info:
         note = "" if row["used_by_lateral_model"] else "  [unused by the lateral model]"
-        print(f"{row['name']:8} = {row['value']:<12.6g} {row['unit']:10} {row['doc']}{note}")
-    return 0
+        lines.append(
+            f"{row['name']:8} = {row['value']:<12.6g} {row['unit']:10} {row['plausible_text']:22} {row['doc']}{note}"
+        )
+    return lines, ()
 
 
-def _cmd_reproduce(args: argparse.Namespace) -> int:
+def _cmd_reproduce(args: argparse.Namespace) -> tuple[list[str], tuple[str, ...]]:
+    if not args.out.strip():
+        raise UsageError(f"--out {args.out!r}: an output directory is needed, e.g. --out reproduction")
+    n_cars = _check_cars(args.cars)
+    if args.workers is not None:
+        limit = max_workers()
+        if args.workers < 1:
+            raise UsageError(f"--workers {args.workers}: at least 1 worker is needed")
+        if args.workers > limit:
+            raise LimitError(f"--workers {args.workers}: the limit is the {limit} cores this process may use")
+    params = load_toml(args.params) if args.params is not None else baseline()
     # imported here: the reproduction pulls in matplotlib and tqdm, which the other commands do not need
-    from .reproduce import main as run
+    import inspect
 
-    return run(args)
+    import matplotlib
+
+    matplotlib.use("Agg")  # headless: PNG files only, no window
+    from .reproduce import reproduce
+
+    options: dict[str, Any] = {}
+    if "force" in inspect.signature(reproduce).parameters:
+        options["force"] = args.force
+    elif args.force:
+        raise UsageError("--force: this railstab's reproduce() has no force option")
+    try:
+        result = reproduce(
+            args.out, n_cars=n_cars, quick=args.quick, params=params, workers=args.workers, **options
+        )
+    except OSError as exc:
+        raise _OutputError(f"cannot write the reproduction to {args.out!r}: {exc}") from exc
+    return [result.summary], ()
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -150,50 +324,114 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("critical-speed", help="critical (hunting) speed of a model")
     _add_model_options(p)
-    p.add_argument("--range", default="50:600", metavar="LO:HI", help="search range in km/h (default 50:600)")
+    p.add_argument(
+        "--range",
+        default="50:600",
+        metavar="LO:HI",
+        help=f"search range in km/h (default 50:600), {MIN_SPEED_KMH:g} to {MAX_SPEED_KMH:g} km/h",
+    )
+    p.add_argument(
+        "--method",
+        choices=METHODS,
+        default="auto",
+        help="eigenvalue method: dense, sparse (long consists) or auto (default: sparse above 300 DOF)",
+    )
     p.set_defaults(run=_cmd_critical_speed)
 
     p = sub.add_parser("modes", help="all eigenvalues, frequencies and damping ratios at one speed")
     _add_model_options(p)
-    p.add_argument("--speed", type=float, required=True, metavar="KMH", help="forward speed, km/h")
+    p.add_argument("--speed", required=True, metavar="KMH", help="forward speed, km/h")
     p.set_defaults(run=_cmd_modes)
 
-    p = sub.add_parser("params", help="parameter names, baseline values, units and meanings")
+    p = sub.add_parser("params", help="parameter names, baseline values, units, plausible ranges and meanings")
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
     p.set_defaults(run=_cmd_params)
 
     p = sub.add_parser("reproduce", help="regenerate the paper's figures and tables, with a report")
     p.add_argument("--out", default="reproduction", metavar="DIR", help="output directory (default ./reproduction)")
-    p.add_argument("--cars", type=int, default=10, metavar="N", help="number of cars of the trainset (default 10)")
+    p.add_argument(
+        "--cars", type=int, default=10, metavar="N", help=f"cars of the trainset, 1 to {MAX_CARS} (default 10)"
+    )
+    p.add_argument("--params", metavar="FILE.toml", help="parameter file; missing names come from Table 2")
     p.add_argument("--quick", action="store_true", help="fewer points per figure (a smoke run, for CI)")
-    p.add_argument("--workers", type=int, default=None, metavar="N", help="worker processes (default: all cores)")
+    p.add_argument(
+        "--workers", type=int, default=None, metavar="N", help="worker processes, at most the cores (default: all)"
+    )
+    p.add_argument(
+        "--force", action="store_true", help="write into a non-empty directory that is not a railstab output"
+    )
     p.set_defaults(run=_cmd_reproduce)
     return parser
 
 
+class _OutputError(Exception):
+    """The output could not be written: exit status 1."""
+
+
+def _report_warnings(caught: Sequence[warnings.WarningMessage], notes: Iterable[str]) -> None:
+    seen: set[str] = set()
+    for w in caught:
+        text = str(w.message)
+        if text in seen:
+            continue
+        seen.add(text)
+        _say("note" if issubclass(w.category, BaselineFillWarning) else "warning", text)
+    for text in notes:
+        if text not in seen:
+            seen.add(text)
+            _say("warning", text)
+
+
+def _silence_stdout() -> None:
+    """Point standard output at /dev/null, so the interpreter's final flush of
+    what could not be written does not fail a second time."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):
+        return  # not a real file (a test's capture): nothing is flushed at exit
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, fd)
+    os.close(devnull)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; return the exit status."""
+    """Run the command line; return the exit status (0, 1, 2 or 130, see the module docstring)."""
     from threadpoolctl import threadpool_limits
 
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
-        # one BLAS thread: the matrices have a few hundred rows, where threads
-        # only contend for the cores (measured several times slower on a
-        # loaded 2-core machine); `reproduce` starts its own worker processes
-        with threadpool_limits(limits=1, user_api="blas"):
-            return int(args.run(args))
-    except (UsageError, ValueError) as exc:
-        print(f"railstab: error: {exc}", file=sys.stderr)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            # one BLAS thread: the matrices have a few hundred rows, where threads
+            # only contend for the cores (measured several times slower on a
+            # loaded 2-core machine); `reproduce` starts its own worker processes
+            with threadpool_limits(limits=1, user_api="blas"):
+                lines, notes = args.run(args)
+        _report_warnings(caught, notes)
+        try:
+            _write(lines)
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            _silence_stdout()
+            raise _OutputError(f"cannot write the output: {exc.strerror or exc}") from None
+        return 0
+    except InputError as exc:
+        _say("error", str(exc))
         return 2
+    except MemoryError:
+        _say("error", "not enough memory for this request; ask for fewer cars or a narrower --range")
+        return 2
+    except _OutputError as exc:
+        _say("error", str(exc))
+        return 1
     except KeyboardInterrupt:
-        print("railstab: interrupted", file=sys.stderr)
+        _say("interrupted", "stopped by the user")
         return 130
     except BrokenPipeError:
         # the reader (e.g. `head`) went away: not an error of ours
-        import os
-
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        _silence_stdout()
         return 0
 
 

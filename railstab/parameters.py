@@ -149,7 +149,7 @@ def _checked_number(name: str, value: Any, meta: Mapping[str, Any]) -> float:
     if abs(value) > MAX_MAGNITUDE:
         raise ParameterError(
             f"parameter {name!r} = {value!r} is not allowed: its magnitude must be <= {MAX_MAGNITUDE:g} ({unit}); "
-            f"plausible: {meta['plausible'].text()}"
+            f"plausible: {meta['plausible'].text()} {unit}"
         )
     if rule == POSITIVE and value < MIN_POSITIVE:
         what = "> 0" if value <= 0.0 else f">= {MIN_POSITIVE:g}, the model divides by it"
