@@ -10,10 +10,12 @@ a frontend to render, so only its wiring is checked).
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import functools
 import importlib.util
 import io
 import re
+import warnings
 
 import matplotlib
 
@@ -27,6 +29,7 @@ import pytest  # noqa: E402
 
 import railstab as rs  # noqa: E402
 from railstab import widgets as rw  # noqa: E402
+from railstab.explorer import view  # noqa: E402
 from railstab.plotting import modes as pm  # noqa: E402
 
 READOUT = re.compile(r"critical speed ([0-9.]+) km/h, ([0-9.]+) Hz, largest element (\S+?)<")
@@ -132,7 +135,7 @@ def test_speed_slider_keeps_the_critical_speed(ten_cars):
 
 
 def test_mode_shape_follows_conicity(base):
-    explorer = rw.StabilityExplorer(base, n_cars=3, backend="agg")
+    explorer = rw.StabilityExplorer(base, n_cars=3, backend="agg", mode_at="speed")
     before = {g: np.array(line.get_ydata(), copy=True) for g, line in explorer.shape_plot.lines.items()}
     explorer.sliders["lam"].value = 0.045
     model = rs.Trainset(base.replace(lam=0.045), 3)
@@ -144,6 +147,74 @@ def test_mode_shape_follows_conicity(base):
         np.testing.assert_allclose(line.get_ydata(), y, atol=1e-9)
         assert not np.allclose(line.get_ydata(), before[group], atol=1e-3)
     assert explorer.shape_plot.lines["carbodies"].get_xdata().size == 0  # no carbody cg coordinate
+    explorer.close()
+
+
+def test_mode_panel_follows_the_critical_root_and_the_toggle_switches(base):
+    explorer = rw.StabilityExplorer(base, n_cars=3, backend="agg")
+    assert explorer.mode_at == "critical"
+    result = rs.critical_speed(rs.Trainset(base, 3))
+    shown = explorer.shape_plot.shape
+    assert shown.eigenvalue == pytest.approx(result.eigenvalue, abs=1e-12)
+    assert explorer.shape_plot.title.get_text().startswith("critical (hunting) root at")
+    assert f"{rs.kmh(result.root_speed):.1f} km/h" in explorer.shape_plot.title.get_text()
+    assert re.search(r"critical \(hunting\) root at [^<]*<i>◀ mode panel", explorer.readout.value)
+    # a parameter move keeps following the critical root (not a carbody mode)
+    explorer.sliders["lam"].value = 0.045
+    moved = rs.critical_speed(rs.Trainset(base.replace(lam=0.045), 3))
+    assert explorer.shape_plot.shape.eigenvalue == pytest.approx(moved.eigenvalue, abs=1e-12)
+    assert explorer.shape_plot.largest.get_text() == f"largest: {moved.dominant_dof}"
+    computed = dict(explorer.analyses.counts)
+    explorer.mode_toggle.value = "speed"  # no new computation, only a redraw
+    assert explorer.analyses.counts == computed
+    modal = rs.modes(rs.Trainset(base.replace(lam=0.045), 3), rs.ms(300.0))
+    j = modal.least_damped()
+    assert explorer.shape_plot.shape.eigenvalue == pytest.approx(modal.eigenvalues[j], abs=1e-9)
+    assert explorer.shape_plot.title.get_text().startswith("least damped root at 300.0 km/h")
+    assert re.search(r"at 300 km/h: [^<]*<i>◀ mode panel", explorer.readout.value)
+    explorer.close()
+
+
+def test_a_roll_mode_is_named_and_drawn_alike(base):
+    # three cars at 300 km/h: the least damped root is a 0.3 Hz carbody roll
+    explorer = rw.StabilityExplorer(base, n_cars=3, backend="agg", mode_at="speed")
+    modal = explorer.modal
+    j = modal.least_damped()
+    label = modal.dominant_dofs[j]
+    assert label.endswith(".roll")
+    panel = explorer.shape_plot
+    assert panel.largest.get_text() == f"largest: {label}"
+    assert f"largest element {label}" in explorer.readout.value
+    # the annotated point is drawn: on the roll markers, at the coordinate's
+    # position, with the value 1 of the largest element
+    k = explorer.model.dof_labels.index(label)
+    x, y = panel.largest.xy
+    assert (x, y) == pytest.approx((explorer.model.dof_positions[k], 1.0))
+    roll_x, roll_y = (np.asarray(v) for v in panel.lines["roll"].get_data())
+    assert np.any(np.isclose(roll_x, x) & np.isclose(roll_y, y))
+    # every coordinate is drawn once, in one of the lines
+    drawn = sum(np.asarray(line.get_xdata()).size for line in panel.lines.values())
+    assert drawn == explorer.model.n_dof
+    lo, hi = panel.ax.get_ylim()
+    assert lo < -1.0 and hi > 1.0
+    explorer.close()
+
+
+def test_every_warning_of_the_result_is_in_the_readout(base, monkeypatch):
+    from railstab.explorer import controller
+
+    real = controller.critical_speed
+
+    def with_warnings(model, speed_range):
+        warnings.warn("a Python warning raised in the search", RuntimeWarning, stacklevel=1)
+        return dataclasses.replace(real(model, speed_range), warnings=("first warning", "second <warning>"))
+
+    monkeypatch.setattr(controller, "critical_speed", with_warnings)
+    explorer = rw.StabilityExplorer(base, n_cars=1, backend="agg")
+    text = explorer.readout.value
+    assert "⚠ warning: first warning" in text
+    assert "⚠ warning: second &lt;warning&gt;" in text
+    assert "⚠ warning: RuntimeWarning: a Python warning raised in the search" in text
     explorer.close()
 
 
@@ -201,7 +272,12 @@ def test_deferred_locus_arrives_through_the_event_loop(base):
 
     async def move_and_wait() -> float:
         explorer.sliders["lam"].value = 0.03
-        assert explorer.locus_outdated  # the update returned before the locus
+        assert explorer.busy  # the result is computed in a worker
+        for _ in range(400):
+            if not explorer.busy:
+                break
+            await asyncio.sleep(0.025)
+        # the result is shown first, then the locus is computed in a worker
         for _ in range(400):
             if not explorer.locus_outdated:
                 break
@@ -307,10 +383,10 @@ def test_bad_arguments_are_refused(base):
 
 def test_inline_backend_redisplays_the_same_figure(base, monkeypatch):
     shown = []
-    monkeypatch.setattr(rw, "display", lambda obj: shown.append(obj))
-    monkeypatch.setattr(rw, "clear_output", lambda wait=False: shown.append(("clear", wait)))
+    monkeypatch.setattr(view, "display", lambda obj: shown.append(obj))
+    monkeypatch.setattr(view, "clear_output", lambda wait=False: shown.append(("clear", wait)))
     explorer = rw.StabilityExplorer(base, n_cars=1, backend="inline")
-    assert explorer._output in explorer.widget.children
+    assert explorer._canvas.output in explorer.widget.children
     shown.clear()
     artists_before = artists(explorer)
     explorer.sliders["lam"].value = 0.03

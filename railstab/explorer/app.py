@@ -1,0 +1,688 @@
+"""The :class:`StabilityExplorer` widget: sliders wired to the controller
+(:mod:`railstab.explorer.controller`) and the view
+(:mod:`railstab.explorer.view`)."""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import time
+import warnings
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any, Literal
+
+import ipywidgets as widgets
+import numpy as np
+from IPython.display import display
+
+from ..analysis import RootLocus, kmh, ms
+from ..models import LateralModel, Trainset, build_model
+from ..parameters import Parameters, baseline
+from ..plotting.modes import EigenKind, EigenvalueMap, RootLocusPlot
+from .controller import SLIDERS, Analyses, Computed, Jobs
+from .view import Canvas, ModePanel, busy_html, error_html, escape, pick_backend, readout_html
+
+__all__ = ["StabilityExplorer"]
+
+Backend = Literal["auto", "widget", "inline", "agg"]
+LocusPolicy = Literal["auto", "live", "manual"]
+ModeAt = Literal["critical", "speed"]
+
+_MODE_OPTIONS = (("hunting root at V_cr", "critical"), ("least damped at V", "speed"))
+
+
+class StabilityExplorer:
+    """Sliders, live plots and a critical-speed readout for any railstab model.
+
+    Parameters
+    ----------
+    model : Parameters, LateralModel or callable, optional
+        What to explore:
+
+        - ``None`` or a :class:`~railstab.parameters.Parameters`: an
+          articulated :class:`~railstab.models.Trainset` with these
+          parameters (Table 2 when ``None``);
+        - a model instance (``Trainset``, ``Vehicle``, ``Truck``,
+          ``Wheelset``): rebuilt with the slider values by
+          :func:`~railstab.models.build_model`, keeping its options; the
+          cars slider is shown for a trainset only;
+        - a factory ``f(params, n_cars) -> LateralModel`` (or ``f(params)``
+          when ``n_cars`` is None), e.g.
+          ``functools.partial(rs.Trainset, end_truck_secondary_yaw=False)``.
+    n_cars : int, optional
+        Starting number of cars (a cars slider is shown).  Default: the
+        model's for a trainset instance, 10 for parameters; ``None`` with a
+        factory means the factory takes no ``n_cars`` and there is no slider.
+    params : Parameters, optional
+        Starting parameters for a factory (Table 2 by default).  The sliders
+        override ``lam``, ``C_jtf`` and ``C_jtm`` (both set by ``C_jt``),
+        ``C_sy``, ``k_sy`` and ``k_py``; every other value is kept.
+    speed_kmh : float
+        Starting slider speed, km/h.
+    speed_range_kmh : tuple of float
+        Search range of the critical speed, km/h.
+    locus_speeds_kmh : sequence of float, optional
+        Speeds of the root locus, km/h; 15 speeds over the search range by
+        default (a modest grid keeps it cheap).
+    root_locus : {"auto", "live", "manual"}
+        When the root locus is recomputed after a parameter change:
+        ``"live"`` in every update; ``"manual"`` only by
+        :meth:`update_root_locus` or the button; ``"auto"`` in the update when
+        its estimated cost is below ``locus_budget_s``, otherwise in a
+        background thread when a Jupyter kernel's event loop is running (the
+        plot is dimmed until it arrives), otherwise left outdated until
+        :meth:`update_root_locus`.  The speed slider never needs a new locus.
+    locus_budget_s : float
+        Budget (s) for computing the locus inside an update (``"auto"``).
+    mode_at : {"critical", "speed"}
+        Which root the mode panel shows at the start: the critical (hunting)
+        root at the critical speed (default), or the least damped root at
+        the slider speed (the one starred in the eigenvalue map).  The
+        toggle above the figure switches between them.
+    eigen_kind : {"complex", "damping"}
+        Eigenvalue map: complex plane, or damping ratio against frequency.
+    backend : {"auto", "widget", "inline", "agg"}
+        How the figure is shown: ``"widget"`` an ipympl canvas (redrawn with
+        ``draw_idle``); ``"inline"`` an ``ipywidgets.Output`` redrawn by
+        ``clear_output`` and ``display`` of a PNG of the same figure;
+        ``"agg"`` no display, the figure rendered off-screen (tests,
+        benchmarks).  ``"auto"``: widget when matplotlib's backend is ipympl
+        (``%matplotlib widget``), inline in a Jupyter kernel, else agg.
+    max_cars : int
+        Top of the cars slider.
+    figsize : tuple of float
+        Inches.  The default, at ``dpi`` 100, is 880 px wide: it fits
+        JupyterLab's output area with the file browser open in a 1400 px
+        window.
+    dpi : float
+        Pixels per inch of the figure on the page.
+    cache_size : int
+        Parameter sets whose results are kept, so going back is instant.
+    background : bool
+        In a Jupyter kernel, compute in a worker thread so that the kernel
+        stays free to show the busy sign and to take the next slider move
+        (stale work is dropped).  False computes inside the slider callback.
+
+    Attributes
+    ----------
+    sliders : dict of str to ipywidgets slider
+        Keys ``lam``, ``C_jt``, ``C_sy``, ``k_sy``, ``k_py``, ``speed_kmh``
+        and (with cars) ``n_cars``.  Setting ``.value`` updates the explorer,
+        as a slider move does.  **Out of range, a slider clamps** the value to
+        its end (ipywidgets' rule); :meth:`set` instead raises ValueError.
+    mode_toggle : ipywidgets.ToggleButtons
+        Which root the mode panel shows (``"critical"`` or ``"speed"``).
+    readout : ipywidgets.HTML
+        Critical speed and its root, the least damped root at the slider
+        speed, which root the mode panel shows, every warning of the result;
+        "computing…" over the dimmed old text while an update runs.
+    busy : bool
+        True from a slider move until its answer is shown.
+    model, result, modal :
+        The current model, its :class:`~railstab.analysis.CriticalSpeedResult`
+        and its :class:`~railstab.analysis.ModalResult` at the slider speed
+        (computed now if not known yet).
+    locus : RootLocus
+        The root locus last computed (see ``locus_outdated``).
+    eigen_plot, locus_plot : the :mod:`railstab.plotting.modes` plot objects.
+    shape_plot : ModePanel
+        The mode panel.
+    figure : matplotlib.figure.Figure
+    widget : ipywidgets.VBox
+        The whole explorer; the explorer displays as it.
+    timings : dict of str to float
+        Seconds spent in each part of the last update.
+    stats : dict of str to int
+        ``shown`` updates drawn, ``cache_hits`` of them from known results,
+        ``dropped`` answers that arrived stale (the sliders had moved on).
+    analyses : Analyses
+        The caches and counters of every computation.
+    error : str or None
+        The message of the last failed update (shown in the readout).
+
+    Notes
+    -----
+    Sliders use ``continuous_update=False``: the explorer updates when a
+    slider is released, not for every pixel of a drag.  In a kernel the
+    release shows the busy sign at once; the computation runs in a worker
+    thread, the figure is drawn on the kernel's thread when it is done.
+    """
+
+    def __init__(
+        self,
+        model: Parameters | LateralModel | Callable[..., LateralModel] | None = None,
+        n_cars: int | None = None,
+        *,
+        params: Parameters | None = None,
+        speed_kmh: float = 300.0,
+        speed_range_kmh: tuple[float, float] = (50.0, 600.0),
+        locus_speeds_kmh: Sequence[float] | None = None,
+        root_locus: LocusPolicy = "auto",
+        locus_budget_s: float = 0.1,
+        mode_at: ModeAt = "critical",
+        eigen_kind: EigenKind = "complex",
+        backend: Backend = "auto",
+        max_cars: int = 12,
+        figsize: tuple[float, float] = (8.8, 6.2),
+        dpi: float = 100.0,
+        cache_size: int = 32,
+        background: bool = True,
+    ) -> None:
+        factory, base, n_cars = self._resolve_model(model, n_cars, params)
+        if root_locus not in ("auto", "live", "manual"):
+            raise ValueError(f"root_locus = {root_locus!r} is not allowed; 'auto', 'live' or 'manual' is allowed")
+        if mode_at not in ("speed", "critical"):
+            raise ValueError(f"mode_at = {mode_at!r} is not allowed; 'critical' or 'speed' is allowed")
+        lo, hi = (float(v) for v in speed_range_kmh)
+        if not 0 < lo < hi:
+            raise ValueError(f"speed_range_kmh = {speed_range_kmh!r} is not allowed: 0 < low < high (km/h)")
+        speeds = np.linspace(lo, hi, 15) if locus_speeds_kmh is None else np.asarray(locus_speeds_kmh, float)
+        if speeds.ndim != 1 or speeds.size < 2 or np.any(np.diff(speeds) <= 0) or speeds[0] <= 0:
+            raise ValueError("locus_speeds_kmh must be at least two increasing speeds > 0 (km/h)")
+        if not (len(figsize) == 2 and all(math.isfinite(v) and v > 0 for v in figsize)):
+            raise ValueError(f"figsize = {figsize!r} is not allowed: two positive widths in inches")
+        self.base_params = base
+        self.speed_range_kmh = (lo, hi)
+        self.locus_speeds_kmh = speeds
+        self.root_locus_policy = root_locus
+        self.locus_budget_s = float(locus_budget_s)
+        self.background = bool(background)
+        self.analyses = Analyses(factory, (lo, hi), speeds, cache_size)
+        self.jobs = Jobs()
+        self.backend = pick_backend(backend)
+        self._holding = 0
+        self._pending_update = False
+        self.error: str | None = None
+        self.busy = False
+        self.timings: dict[str, float] = {}
+        self.stats = {"shown": 0, "cache_hits": 0, "dropped": 0}
+        self.locus: RootLocus | None = None
+        self._locus_key: Any = None
+        self._shown: tuple[Any, float] | None = None
+        self._move_time: float | None = None
+
+        if base.C_jtf != base.C_jtm:
+            warnings.warn(
+                f"C_jtf = {base.C_jtf!r} and C_jtm = {base.C_jtm!r} differ; the C_jt slider sets both, "
+                "starting from C_jtf",
+                stacklevel=2,
+            )
+        start = {
+            "lam": base.lam,
+            "C_jt": base.C_jtf,
+            "C_sy": base.C_sy,
+            "k_sy": base.k_sy,
+            "k_py": base.k_py,
+            "speed_kmh": float(speed_kmh),
+        }
+        if n_cars is not None:
+            start["n_cars"] = int(n_cars)
+        self.sliders: dict[str, widgets.FloatSlider | widgets.IntSlider] = {}
+        for name, value in start.items():
+            self.sliders[name] = self._make_slider(name, value, max_cars)
+        self.readout = widgets.HTML(value="", layout=widgets.Layout(width="100%"))
+        self.status = widgets.HTML(value="")
+        self.mode_toggle = widgets.ToggleButtons(
+            options=list(_MODE_OPTIONS),
+            value=mode_at,
+            description="mode panel:",
+            tooltips=["the critical root, at the critical speed", "the least damped root at the slider speed V"],
+            style={"description_width": "initial", "button_width": "auto"},
+        )
+        self.locus_button = widgets.Button(
+            description="Recompute root locus",
+            tooltip="Recompute the root locus for the current parameters",
+            layout=widgets.Layout(width="auto"),
+        )
+        self.locus_button.on_click(lambda _b: self._guarded(self.update_root_locus))
+
+        self._canvas = Canvas(self.backend, figsize, dpi, id(self))
+        self.figure = self._canvas.figure
+        grid = self.figure.add_gridspec(2, 2, height_ratios=(1.1, 1.0))
+        self.eigen_plot = EigenvalueMap(self.figure.add_subplot(grid[0, 0]), eigen_kind)
+        self.locus_plot = RootLocusPlot(
+            self.figure.add_subplot(grid[0, 1]), speed_limits_kmh=(float(speeds[0]), float(speeds[-1]))
+        )
+        self.shape_plot = ModePanel(self.figure.add_subplot(grid[1, :]))
+        # the top panels share the width: their titles must not run into
+        # each other at 880 px
+        for title in (self.eigen_plot.title, self.locus_plot.title):
+            title.set_fontsize("small")
+        self.widget = self._layout()
+
+        # the first update computes everything, the locus too, so that the
+        # explorer appears complete
+        self.update(root_locus=True)
+        for slider in self.sliders.values():
+            slider.observe(self._on_slider, names="value")
+        self.mode_toggle.observe(self._on_mode_toggle, names="value")
+
+    # --- construction --------------------------------------------------------
+
+    @staticmethod
+    def _resolve_model(
+        model: Any, n_cars: int | None, params: Parameters | None
+    ) -> tuple[Callable[[Parameters, int | None], LateralModel], Parameters, int | None]:
+        if model is None or isinstance(model, Parameters):
+            if params is not None and model is not None:
+                raise ValueError("give the parameters once: as the first argument or as params=, not both")
+            base = model if isinstance(model, Parameters) else (params or baseline())
+            return (lambda p, n: Trainset(p, int(n))), base, (10 if n_cars is None else n_cars)
+        if isinstance(model, LateralModel):
+            if params is not None:
+                raise ValueError("a model carries its parameters; params= is only for a factory")
+            name = model.name
+            option = getattr(model, "end_truck_secondary_yaw", True)
+            if isinstance(model, Trainset):
+                n_cars = model.n_cars if n_cars is None else n_cars
+            elif n_cars is not None:
+                raise ValueError(f"n_cars is only for a trainset; {model!r} has a fixed size")
+
+            def rebuild(p: Parameters, n: int | None) -> LateralModel:
+                return build_model(name, p, n_cars=10 if n is None else int(n), end_truck_secondary_yaw=option)
+
+            return rebuild, model.params, n_cars
+        if callable(model):
+            factory = model
+
+            def build(p: Parameters, n: int | None) -> LateralModel:
+                return factory(p) if n is None else factory(p, int(n))
+
+            return build, params or baseline(), n_cars
+        raise TypeError(
+            f"model must be Parameters, a railstab model or a factory f(params, n_cars), not {type(model).__name__}"
+        )
+
+    def _make_slider(self, name: str, value: float, max_cars: int) -> widgets.FloatSlider | widgets.IntSlider:
+        spec = SLIDERS[name]
+        lo, hi = spec.minimum, spec.maximum
+        if name == "n_cars":
+            hi = max(int(max_cars), int(value))
+        # a starting value outside the range widens it rather than being clamped
+        lo, hi = min(lo, value), max(hi, value if value <= hi else 2 * value)
+        common = dict(
+            value=value,
+            min=lo,
+            max=hi,
+            step=spec.step,
+            description=spec.description,
+            continuous_update=False,
+            readout_format=spec.readout_format,
+            style={"description_width": "initial"},
+            layout=widgets.Layout(width="98%"),
+        )
+        if name == "n_cars":
+            return widgets.IntSlider(**{**common, "value": int(value), "min": int(lo), "max": int(hi), "step": 1})
+        return widgets.FloatSlider(**common)
+
+    def _layout(self) -> widgets.VBox:
+        names = list(self.sliders)
+        half = (len(names) + 1) // 2
+        columns = widgets.HBox(
+            [
+                widgets.VBox([self.sliders[n] for n in names[:half]], layout=widgets.Layout(width="50%")),
+                widgets.VBox([self.sliders[n] for n in names[half:]], layout=widgets.Layout(width="50%")),
+            ]
+        )
+        controls = widgets.HBox(
+            [self.mode_toggle, self.locus_button, self.status],
+            layout=widgets.Layout(flex_flow="row wrap", align_items="center"),
+        )
+        parts: list[widgets.Widget] = [columns, self.readout, controls]
+        if self._canvas.view is not None:
+            parts.append(self._canvas.view)
+        return widgets.VBox(parts, layout=widgets.Layout(max_width="100%"))
+
+    # --- current state -----------------------------------------------------
+
+    @property
+    def n_cars(self) -> int | None:
+        slider = self.sliders.get("n_cars")
+        return None if slider is None else int(slider.value)
+
+    @property
+    def speed_kmh(self) -> float:
+        return float(self.sliders["speed_kmh"].value)
+
+    @property
+    def speed(self) -> float:
+        """Slider speed, m/s."""
+        return ms(self.speed_kmh)
+
+    @property
+    def params(self) -> Parameters:
+        """The base parameters with the slider values applied."""
+        changes: dict[str, float] = {}
+        for name, slider in self.sliders.items():
+            for field in SLIDERS[name].parameters:
+                changes[field] = float(slider.value)
+        return self.base_params.replace(**changes)
+
+    @property
+    def mode_at(self) -> str:
+        return str(self.mode_toggle.value)
+
+    def _key(self) -> tuple[Parameters, int | None]:
+        return self.params, self.n_cars
+
+    @property
+    def model(self) -> LateralModel:
+        return self.analyses.get(self._key(), self.speed)[0]
+
+    @property
+    def result(self):
+        return self.analyses.get(self._key(), self.speed)[1]
+
+    @property
+    def modal(self):
+        return self.analyses.get(self._key(), self.speed)[2]
+
+    @property
+    def locus_outdated(self) -> bool:
+        return self._locus_key != self._key()
+
+    def estimated_locus_seconds(self) -> float:
+        """Estimated cost (s) of the root locus of the current model."""
+        return self.analyses.estimated_locus_seconds(self.model.n_dof)
+
+    # --- updates -------------------------------------------------------------
+
+    def update(self, *, root_locus: bool | None = None) -> dict[str, float]:
+        """Compute what is not known for the current slider values, here and
+        now, and redraw in place.
+
+        Parameters
+        ----------
+        root_locus : bool, optional
+            Force (True) or skip (False) recomputing the root locus; by
+            default the ``root_locus`` policy decides.
+
+        Returns
+        -------
+        dict
+            ``self.timings``: seconds spent in ``critical_speed`` (0 when
+            known), ``modes``, ``root_locus``, ``artists``, ``redraw`` and
+            ``total``.
+        """
+        t0 = time.perf_counter()
+        key, speed = self._key(), self.speed
+        seconds: dict[str, float] = {}
+        if not self.analyses.knows(key, speed):
+            computed = self.analyses.compute(key, speed)
+            self.analyses.store(computed)
+            seconds = computed.seconds
+        else:
+            self.stats["cache_hits"] += 1
+        self._show(key, speed, seconds, t0, root_locus=root_locus)
+        return self.timings
+
+    def _show(
+        self, key: Any, speed: float, seconds: dict[str, float], t0: float, *, root_locus: bool | None = None
+    ) -> None:
+        """Draw the known results of ``key`` at ``speed``; settle the locus."""
+        self.timings = {"critical_speed": 0.0, "modes": 0.0, "root_locus": 0.0, **seconds}
+        model, result, modal = self.analyses.get(key, speed)
+        self._shown = (key, speed)
+        if self._locus_key != key:
+            if key in self.analyses.loci:
+                self._set_locus(key, self.analyses.locus(key))
+            elif root_locus is None:
+                self._locus_by_policy(key, model)
+            elif root_locus:
+                self._compute_locus_now(key)
+        t1 = time.perf_counter()
+        self.eigen_plot.update(modal)
+        self._draw_mode(model, result, modal)
+        self._show_locus()
+        size = f"{model.n_dof} DOF" if key[1] is None else f"{key[1]} cars, {model.n_dof} DOF"
+        self.readout.value = readout_html(
+            result=result,
+            modal=modal,
+            speed_kmh=self.speed_kmh,
+            size=size,
+            shown=self.mode_at,
+            warnings=self.analyses.result_warnings(key),
+        )
+        self.error = None
+        self.busy = False
+        self._canvas.settle_layout(model.n_dof)
+        t2 = time.perf_counter()
+        self._canvas.redraw()
+        t3 = time.perf_counter()
+        self.stats["shown"] += 1
+        self.timings.update(artists=t2 - t1, redraw=t3 - t2, total=t3 - t0)
+        if self._move_time is not None:
+            self.timings["since_move"] = t3 - self._move_time
+            self._move_time = None
+
+    def _draw_mode(self, model: LateralModel, result: Any, modal: Any) -> None:
+        if self.mode_at == "critical":
+            self.shape_plot.update(result, model, "critical")
+        else:
+            self.shape_plot.update(modal, model, "speed")
+
+    def _on_mode_toggle(self, _change: dict) -> None:
+        def redraw() -> None:
+            if self._shown is None:
+                return
+            key, speed = self._shown
+            model, result, modal = self.analyses.get(key, speed)
+            self._draw_mode(model, result, modal)
+            if not self.busy:
+                self.readout.value = readout_html(
+                    result=result,
+                    modal=modal,
+                    speed_kmh=kmh(speed),
+                    size=f"{model.n_dof} DOF" if key[1] is None else f"{key[1]} cars, {model.n_dof} DOF",
+                    shown=self.mode_at,
+                    warnings=self.analyses.result_warnings(key),
+                )
+            self._canvas.redraw()
+
+        self._guarded(redraw)
+
+    def update_root_locus(self) -> RootLocus:
+        """Compute the root locus of the current parameters now and redraw."""
+        key = self._key()
+        self._compute_locus_now(key)
+        self._show_locus()
+        self._canvas.redraw()
+        assert self.locus is not None
+        return self.locus
+
+    def set(self, **values: float) -> StabilityExplorer:
+        """Set several sliders at once, with one update.
+
+        Keys are the slider names (``lam``, ``C_jt``, ``C_sy``, ``k_sy``,
+        ``k_py``, ``speed_kmh``, ``n_cars``).  Unlike a slider's ``.value``,
+        which clamps, a value outside a slider's range raises ValueError
+        (before any slider moves).  A failure of the update itself is shown
+        in the readout and kept in ``error``, as for a slider move.
+        """
+        for name, value in values.items():
+            if name not in self.sliders:
+                raise ValueError(f"unknown slider {name!r}; the sliders are {', '.join(self.sliders)}")
+            slider = self.sliders[name]
+            if not (isinstance(value, (int, float, np.floating, np.integer)) and math.isfinite(float(value))):
+                raise ValueError(f"{name} = {value!r} is not a finite number")
+            if name == "n_cars" and float(value) != int(value):
+                raise ValueError(f"n_cars = {value!r} is not a whole number of cars")
+            if not slider.min <= value <= slider.max:
+                raise ValueError(
+                    f"{name} = {value!r} is outside the slider's range [{slider.min!r}, {slider.max!r}] "
+                    f"({SLIDERS[name].description})"
+                )
+        with self.hold_updates():
+            for name, value in values.items():
+                self.sliders[name].value = int(value) if name == "n_cars" else float(value)
+        return self
+
+    @contextlib.contextmanager
+    def hold_updates(self) -> Iterator[StabilityExplorer]:
+        """Within the block slider changes do not update; one update follows
+        if any slider changed."""
+        self._holding += 1
+        try:
+            yield self
+        finally:
+            self._holding -= 1
+            if self._holding == 0 and self._pending_update:
+                self._pending_update = False
+                self._request()
+
+    def _on_slider(self, _change: dict) -> None:
+        if self._holding:
+            self._pending_update = True
+            return
+        self._request()
+
+    def _request(self) -> None:
+        """A new slider state: known results are drawn at once; otherwise the
+        busy sign goes up now and, in a kernel, the work goes to a thread."""
+        self.jobs.advance()
+        self._move_time = time.perf_counter()
+        key, speed = self._key(), self.speed
+        loop = self.jobs.loop() if self.background else None
+        if self.analyses.knows(key, speed) or loop is None:
+            if not self.analyses.knows(key, speed):
+                self._set_busy()
+            self._guarded(self.update)
+            return
+        self._set_busy()
+        if not self.jobs.busy.get("results"):
+            self._start_job(loop)
+        # else: the running job's answer is stale when it arrives, and
+        # _job_done starts the latest state then
+
+    def _set_busy(self) -> None:
+        self.busy = True
+        self.readout.value = busy_html(self.readout.value)
+
+    def _start_job(self, loop: Any) -> None:
+        key, speed = self._key(), self.speed
+        self.jobs.run("results", loop, lambda: self.analyses.compute(key, speed), self._job_done)
+
+    def _job_done(self, generation: int, value: Any) -> None:
+        current = generation == self.jobs.generation
+        if isinstance(value, Computed):
+            self.analyses.store(value)
+        elif isinstance(value, Exception) and current:
+            self._fail(value)
+            return
+        if not current:
+            self.stats["dropped"] += 1
+            if self.analyses.knows(self._key(), self.speed):
+                self._guarded(self.update)
+            else:
+                loop = self.jobs.loop()
+                if loop is not None:
+                    self._start_job(loop)
+            return
+        assert isinstance(value, Computed)
+        t0 = time.perf_counter()
+        self._guarded(lambda: self._show(value.key, value.speed, value.seconds, t0))
+
+    def _guarded(self, action: Callable[[], Any]) -> None:
+        """Run an update from a widget callback: an error is shown in the
+        readout (and kept in ``self.error``) instead of being lost in the
+        kernel log."""
+        try:
+            action()
+        except Exception as exc:  # noqa: BLE001 - any failure goes to the readout
+            self._fail(exc)
+
+    def _fail(self, exc: Exception) -> None:
+        self.error = f"{type(exc).__name__}: {exc}"
+        self.busy = False
+        self.readout.value = error_html(self.error)
+
+    # --- root locus policy ---------------------------------------------------
+
+    def _set_locus(self, key: Any, locus: RootLocus) -> None:
+        self.locus, self._locus_key = locus, key
+
+    def _compute_locus_now(self, key: Any) -> None:
+        t0 = time.perf_counter()
+        self._set_locus(key, self.analyses.locus(key))
+        self.timings["root_locus"] = time.perf_counter() - t0
+
+    def _locus_by_policy(self, key: Any, model: LateralModel) -> None:
+        policy = self.root_locus_policy
+        if policy == "live" or (
+            policy == "auto" and self.analyses.estimated_locus_seconds(model.n_dof) <= self.locus_budget_s
+        ):
+            self._compute_locus_now(key)
+        elif policy == "auto":
+            self._compute_locus_later(key, model)
+
+    def _compute_locus_later(self, key: Any, model: LateralModel) -> bool:
+        """Compute the locus in a worker thread and put it on the plot from
+        the kernel's event loop (matplotlib artists are touched by one thread
+        only).  Without a running event loop (a script, a test) the locus
+        stays outdated."""
+        loop = self.jobs.loop()
+        if loop is None:
+            return False
+
+        def done(_generation: int, value: Any) -> None:
+            if value is None or isinstance(value, Exception):
+                if isinstance(value, Exception) and key == self._key():
+                    self.status.value = f"<i>root locus failed: {escape(str(value))}</i>"
+                return
+            locus, seconds = value
+            self.analyses.store_locus(key, locus, seconds)
+            if key != self._key():
+                return
+            self._set_locus(key, locus)
+            self._guarded(lambda: (self._show_locus(), self._canvas.redraw()))
+
+        # a job for parameters that are no longer current is skipped when its
+        # turn comes, so a burst of moves costs one locus
+        self.jobs.run(
+            "locus", loop, lambda: self.analyses.compute_locus(key, model), done, skip=lambda: key != self._key()
+        )
+        return True
+
+    def _show_locus(self) -> None:
+        key = self._shown[0] if self._shown is not None else self._key()
+        outdated = self._locus_key != key
+        if self.locus is not None:
+            critical = None if outdated else self.analyses.results[key][1]
+            self.locus_plot.update(self.locus, critical)
+        self.locus_plot.set_stale(outdated)
+        if outdated:
+            self.status.value = (
+                "<i>root locus outdated: computing…</i>"
+                if self.jobs.busy.get("locus")
+                else "<i>root locus outdated: press the button</i>"
+            )
+        else:
+            self.status.value = ""
+
+    # --- display -------------------------------------------------------------
+
+    @property
+    def figure_width_px(self) -> int:
+        """Width of the figure on the page, pixels."""
+        return self._canvas.width_px
+
+    def png(self) -> bytes:
+        """The figure as a PNG image."""
+        return self._canvas.png()
+
+    def _repr_mimebundle_(self, **kwargs: Any) -> Any:
+        return self.widget._repr_mimebundle_(**kwargs)
+
+    def show(self) -> None:
+        """Display the explorer (the same as leaving it last in a cell)."""
+        display(self.widget)
+
+    def close(self) -> None:
+        """Close the widgets and stop the worker threads."""
+        self.jobs.close()
+        self.widget.close()
+        self._canvas.close()
+
+    def __repr__(self) -> str:
+        size = "" if self.n_cars is None else f", n_cars={self.n_cars}"
+        return f"StabilityExplorer({self.model!r}{size}, speed_kmh={self.speed_kmh:g}, backend={self.backend!r})"
