@@ -12,10 +12,13 @@ and rerun.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+
+from .errors import InputError
 
 __all__ = [
     "KMH",
@@ -51,6 +54,104 @@ def _version() -> str:
     from . import __version__
 
     return __version__
+
+
+def _fixed(value: float, decimals: int) -> str:
+    """``value`` with ``decimals`` decimals, or in 4 significant digits with an
+    exponent when it is too large or too small for that to read well."""
+    if value != 0.0 and math.isfinite(value) and not (10.0**-decimals <= abs(value) < 1e6):
+        return f"{value:.4g}"
+    return f"{value:.{decimals}f}"
+
+
+# --- reading stored results back: every field checked (InputError, a ValueError) --------------
+
+
+def _mapping(data: Any, what: str) -> Mapping[str, Any]:
+    if not isinstance(data, Mapping):
+        raise InputError(f"{what}: a mapping (the form of to_dict()) is expected, not {type(data).__name__}")
+    return data
+
+
+def _key(data: Mapping[str, Any], key: str, what: str) -> Any:
+    if key not in data:
+        raise InputError(f"{what}: the key {key!r} is missing")
+    return data[key]
+
+
+def _real(value: Any, key: str, what: str, *, low: float | None = None, strict: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InputError(f"{what}: {key!r} = {value!r:.60} is not a number")
+    out = float(value)
+    if not math.isfinite(out):
+        raise InputError(f"{what}: {key!r} = {out!r} is not finite")
+    if low is not None and (out <= low if strict else out < low):
+        raise InputError(f"{what}: {key!r} = {out!r} is not allowed: it must be {'>' if strict else '>='} {low:g}")
+    return out
+
+
+def _whole(value: Any, key: str, what: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+        raise InputError(f"{what}: {key!r} = {value!r:.60} is not allowed: a whole number >= 0 is expected")
+    return int(value)
+
+
+def _text(value: Any, key: str, what: str) -> str:
+    if not isinstance(value, str):
+        raise InputError(f"{what}: {key!r} = {value!r:.60} is not a string")
+    return value
+
+
+def _texts(value: Any, key: str, what: str) -> tuple[str, ...]:
+    if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
+        raise InputError(f"{what}: {key!r} must be a list of strings")
+    return tuple(value)
+
+
+def _reals(value: Any, key: str, what: str, *, positive: bool = False) -> np.ndarray:
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{what}: {key!r} must be a list of numbers") from None
+    if a.ndim != 1 or not np.all(np.isfinite(a)):
+        raise InputError(f"{what}: {key!r} must be a flat list of finite numbers")
+    if positive and np.any(a <= 0):
+        raise InputError(f"{what}: {key!r} must hold numbers > 0")
+    return a
+
+
+def _pairs_back(value: Any, key: str, what: str, ndim: int) -> np.ndarray:
+    """``[re, im]`` pairs nested ``ndim`` deep, checked, as a complex array."""
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{what}: {key!r} must be (nested lists of) [re, im] pairs of numbers") from None
+    if a.size == 0 and a.ndim == 1 and ndim == 1:
+        return np.zeros(0, dtype=complex)
+    if a.ndim != ndim + 1 or a.shape[-1] != 2:
+        raise InputError(f"{what}: {key!r} must be {'lists of ' * (ndim - 1)}lists of [re, im] pairs")
+    if not np.all(np.isfinite(a)):
+        raise InputError(f"{what}: {key!r} holds a number that is not finite")
+    return a[..., 0] + 1j * a[..., 1]
+
+
+def _speed_pair(value: Any, key: str, what: str) -> tuple[float, float]:
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise InputError(f"{what}: {key!r} must be a pair [low, high] of speeds in m/s")
+    lo, hi = (_real(v, key, what, low=0.0, strict=True) for v in value)
+    if hi <= lo:
+        raise InputError(f"{what}: {key!r} = {list(value)!r} is not allowed: low < high is needed")
+    return lo, hi
+
+
+def _provenance_checked(data: Mapping[str, Any], what: str) -> dict[str, Any]:
+    if "railstab_version" in data:
+        _text(data["railstab_version"], "railstab_version", what)
+    if "parameters" in data:
+        params = _mapping(data["parameters"], f"{what}: 'parameters'")
+        for name, value in params.items():
+            _real(value, f"parameters.{name}", what)
+    return _provenance_from(data)
 
 
 
@@ -148,18 +249,40 @@ class ModalResult:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> ModalResult:
-        """Read back the form of :meth:`to_dict` (with its shapes)."""
+        """Read back the form of :meth:`to_dict` (with its shapes).
+
+        Every field is checked: a missing key, a wrong type or an impossible
+        value (a speed <= 0, arrays of different lengths) raises
+        :class:`~railstab.errors.InputError` (a :class:`ValueError`).
+        """
+        what = "ModalResult.from_dict"
+        data = _mapping(data, what)
         if "shapes" not in data:
-            raise ValueError("this modal result was stored without its mode shapes; it cannot be read back")
+            raise InputError("this modal result was stored without its mode shapes; it cannot be read back")
+        eigenvalues = _pairs_back(_key(data, "eigenvalues", what), "eigenvalues", what, 1)
+        labels = _texts(_key(data, "labels", what), "labels", what)
+        shapes = _pairs_back(data["shapes"], "shapes", what, 2)
+        frequencies = _reals(_key(data, "frequencies_hz", what), "frequencies_hz", what)
+        damping = _reals(_key(data, "damping_ratios", what), "damping_ratios", what)
+        neutral = _key(data, "neutral", what)
+        if not isinstance(neutral, (list, tuple)) or not all(isinstance(v, bool) for v in neutral):
+            raise InputError(f"{what}: 'neutral' must be a list of true/false values")
+        n = len(eigenvalues)
+        if not (len(frequencies) == len(damping) == len(neutral) == n) or shapes.shape != (len(labels), n):
+            raise InputError(
+                f"{what}: the lengths do not match: {n} eigenvalues, {len(frequencies)} frequencies, "
+                f"{len(damping)} damping ratios, {len(neutral)} neutral flags, shapes {shapes.shape} "
+                f"for {len(labels)} labels"
+            )
         return cls(
-            speed=float(data["speed_ms"]),
-            eigenvalues=_complex(data["eigenvalues"]),
-            frequencies_hz=np.asarray(data["frequencies_hz"], dtype=float),
-            damping_ratios=np.asarray(data["damping_ratios"], dtype=float),
-            shapes=_complex(data["shapes"]),
-            neutral=np.asarray(data["neutral"], dtype=bool),
-            labels=tuple(data["labels"]),
-            provenance=_provenance_from(data),
+            speed=_real(_key(data, "speed_ms", what), "speed_ms", what, low=0.0, strict=True),
+            eigenvalues=eigenvalues,
+            frequencies_hz=frequencies,
+            damping_ratios=damping,
+            shapes=shapes,
+            neutral=np.asarray(neutral, dtype=bool),
+            labels=labels,
+            provenance=_provenance_checked(data, what),
         )
 
 
@@ -207,13 +330,25 @@ class RootLocus:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> RootLocus:
-        """Read back the form of :meth:`to_dict`."""
+        """Read back the form of :meth:`to_dict` (every field checked:
+        :class:`~railstab.errors.InputError` for a missing key, a wrong type
+        or an impossible value)."""
+        what = "RootLocus.from_dict"
+        data = _mapping(data, what)
+        speeds = _reals(_key(data, "speeds_ms", what), "speeds_ms", what, positive=True)
+        eigenvalues = _pairs_back(_key(data, "eigenvalues", what), "eigenvalues", what, 2)
+        dominant = _texts(_key(data, "dominant_dofs", what), "dominant_dofs", what)
+        if eigenvalues.shape[0] != len(speeds) or eigenvalues.shape[1] != len(dominant):
+            raise InputError(
+                f"{what}: eigenvalues of shape {eigenvalues.shape} do not match {len(speeds)} speeds "
+                f"and {len(dominant)} branches"
+            )
         return cls(
-            speeds=np.asarray(data["speeds_ms"], dtype=float),
-            eigenvalues=_complex(data["eigenvalues"]),
-            labels=tuple(data["labels"]),
-            dominant_dofs=tuple(data["dominant_dofs"]),
-            provenance=_provenance_from(data),
+            speeds=speeds,
+            eigenvalues=eigenvalues,
+            labels=_texts(_key(data, "labels", what), "labels", what),
+            dominant_dofs=dominant,
+            provenance=_provenance_checked(data, what),
         )
 
 
@@ -281,16 +416,21 @@ class CriticalSpeedResult:
 
     @property
     def message(self) -> str:
-        lo, hi = (kmh(v) for v in self.speed_range)
+        """One line: the outcome, in km/h and Hz (a sensible number of digits)."""
+        lo, hi = (_fixed(kmh(v), 0) for v in self.speed_range)
         if self.outcome == "critical":
             return (
-                f"critical speed {self.speed_kmh:.1f} km/h, {self.frequency_hz:.3f} Hz, "
+                f"critical speed {_fixed(self.speed_kmh, 1)} km/h, {_fixed(self.frequency_hz, 3)} Hz, "
                 f"largest element {self.dominant_dof}"
             )
         if self.outcome == "stable":
-            return f"stable over {lo:.0f}-{hi:.0f} km/h (least damped root {self.damping_ratio:.4f} at {hi:.0f} km/h)"
-        kind = "a non-oscillatory divergence" if self.frequency_hz == 0.0 else f"{self.frequency_hz:.3f} Hz"
-        return f"already unstable at the lower end of the range, {lo:.0f} km/h ({kind})"
+            return (
+                f"stable over {lo}-{hi} km/h (least damped root {_fixed(self.damping_ratio, 4)} at {hi} km/h)"
+            )
+        kind = (
+            "a non-oscillatory divergence" if self.frequency_hz == 0.0 else f"{_fixed(self.frequency_hz, 3)} Hz"
+        )
+        return f"already unstable at the lower end of the range, {lo} km/h ({kind})"
 
     def to_dict(self) -> dict[str, Any]:
         """Plain, JSON-ready form."""
@@ -322,27 +462,60 @@ class CriticalSpeedResult:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> CriticalSpeedResult:
-        """Read back the form of :meth:`to_dict`."""
-        bracket = data.get("bracket_ms")
+        """Read back the form of :meth:`to_dict`.
+
+        Every field is checked: a missing key, a wrong type, an unknown
+        outcome, a speed <= 0, a critical speed without the outcome
+        ``"critical"`` (or the reverse), a bracket that is not increasing
+        raise :class:`~railstab.errors.InputError` (a :class:`ValueError`).
+        """
+        what = "CriticalSpeedResult.from_dict"
+        data = _mapping(data, what)
+        outcome = _key(data, "outcome", what)
+        if outcome not in OUTCOMES:
+            raise InputError(f"{what}: outcome = {outcome!r:.60} is not known; allowed: {', '.join(OUTCOMES)}")
+        speed = _key(data, "critical_speed_ms", what)
+        if speed is not None:
+            speed = _real(speed, "critical_speed_ms", what, low=0.0, strict=True)
+        if (speed is None) == (outcome == "critical"):
+            raise InputError(
+                f"{what}: critical_speed_ms = {speed!r} does not go with outcome {outcome!r} "
+                "(a speed for 'critical' only)"
+            )
+        pair = _key(data, "eigenvalue", what)
+        if not isinstance(pair, (list, tuple)) or len(pair) != 2:
+            raise InputError(f"{what}: 'eigenvalue' must be a pair [re, im]")
+        eigenvalue = complex(_real(pair[0], "eigenvalue", what), _real(pair[1], "eigenvalue", what))
+        mode_shape = _pairs_back(_key(data, "mode_shape", what), "mode_shape", what, 1)
+        labels = _texts(_key(data, "labels", what), "labels", what)
+        if len(mode_shape) != len(labels):
+            raise InputError(f"{what}: {len(mode_shape)} mode-shape elements for {len(labels)} labels")
+        bracket = _key(data, "bracket_ms", what)
+        if bracket is not None:
+            bracket = _speed_pair(bracket, "bracket_ms", what)
+        counts = _mapping(_key(data, "eigensolve_counts", what), f"{what}: 'eigensolve_counts'")
+        counts = {
+            _text(k, "eigensolve_counts", what): _whole(v, f"eigensolve_counts.{k}", what) for k, v in counts.items()
+        }
         return cls(
-            outcome=data["outcome"],
-            speed=data["critical_speed_ms"],
-            speed_range=tuple(data["speed_range_ms"]),
-            tolerance=float(data["tolerance_ms"]),
-            root_speed=float(data["root_speed_ms"]),
-            eigenvalue=complex(*data["eigenvalue"]),
-            frequency_hz=float(data["frequency_hz"]),
-            damping_ratio=float(data["damping_ratio"]),
-            mode_shape=_complex(data["mode_shape"]),
-            labels=tuple(data["labels"]),
-            dominant_dof=data["dominant_dof"],
-            eigensolves=int(data["eigensolves"]),
-            model=dict(data["model_description"]),
-            method=data["method"],
-            bracket=None if bracket is None else tuple(bracket),
-            eigensolve_counts=dict(data["eigensolve_counts"]),
-            warnings=tuple(data["warnings"]),
-            provenance=_provenance_from(data),
+            outcome=outcome,
+            speed=speed,
+            speed_range=_speed_pair(_key(data, "speed_range_ms", what), "speed_range_ms", what),
+            tolerance=_real(_key(data, "tolerance_ms", what), "tolerance_ms", what, low=0.0, strict=True),
+            root_speed=_real(_key(data, "root_speed_ms", what), "root_speed_ms", what, low=0.0, strict=True),
+            eigenvalue=eigenvalue,
+            frequency_hz=_real(_key(data, "frequency_hz", what), "frequency_hz", what, low=0.0),
+            damping_ratio=_real(_key(data, "damping_ratio", what), "damping_ratio", what),
+            mode_shape=mode_shape,
+            labels=labels,
+            dominant_dof=_text(_key(data, "dominant_dof", what), "dominant_dof", what),
+            eigensolves=_whole(_key(data, "eigensolves", what), "eigensolves", what),
+            model=dict(_mapping(_key(data, "model_description", what), f"{what}: 'model_description'")),
+            method=_text(_key(data, "method", what), "method", what),
+            bracket=bracket,
+            eigensolve_counts=counts,
+            warnings=_texts(_key(data, "warnings", what), "warnings", what),
+            provenance=_provenance_checked(data, what),
         )
 
 
@@ -381,11 +554,18 @@ class SweepResult:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> SweepResult:
-        """Read back the form of :meth:`to_dict`."""
+        """Read back the form of :meth:`to_dict` (every field and every
+        result checked, :class:`~railstab.errors.InputError`)."""
+        what = "SweepResult.from_dict"
+        data = _mapping(data, what)
+        values = _reals(_key(data, "values", what), "values", what)
+        results = _key(data, "results", what)
+        if not isinstance(results, (list, tuple)) or len(results) != len(values):
+            raise InputError(f"{what}: 'results' must be a list with one result per value ({len(values)})")
         return cls(
-            name=data["name"],
-            values=np.asarray(data["values"], dtype=float),
-            results=tuple(CriticalSpeedResult.from_dict(r) for r in data["results"]),
+            name=_text(_key(data, "name", what), "name", what),
+            values=values,
+            results=tuple(CriticalSpeedResult.from_dict(r) for r in results),
         )
 
 
