@@ -405,7 +405,9 @@ def draw_truck(params: Parameters, view: str = "plan", ax: Axes | None = None) -
     the secondary vertical ``k_sz``, ``C_sz`` at ``±p``, the primary lateral
     element ``h_4`` below the frame's cg and the secondary lateral element
     ``h_3`` above it, dimensioned.  The frame's cg is drawn ``h_4`` above
-    the axle, so that the primary lateral element sits at axle height.
+    the axle, so that the primary lateral element sits at axle height (for
+    a small or negative ``h_4`` higher, with the element on an arm of the
+    axle box).
 
     Lengths along x and y are to scale; the sizes of frame members, springs
     and boxes are schematic.
@@ -420,7 +422,7 @@ def draw_truck(params: Parameters, view: str = "plan", ax: Axes | None = None) -
         lateral elements above and below the frame cg, m, end view).
     view : {"plan", "end"}
     ax : matplotlib Axes, optional
-        Drawn into; a new 9 × 6.5 in (plan) or 9 × 6 in (end) figure when
+        Drawn into; a new 9 × 6.5 in (plan) or 9 × 5.4 in (end) figure when
         omitted.
 
     Returns
@@ -449,32 +451,40 @@ def draw_truck(params: Parameters, view: str = "plan", ax: Axes | None = None) -
         ax = _new_axes(ax, (9.0, 6.5))
         _truck_plan(ax, p)
     else:
-        ax = _new_axes(ax, (9.0, 6.0))
+        ax = _new_axes(ax, (9.0, 5.4))
         _truck_end(ax, p)
     return ax
 
 
+def _pointer(ax: Axes, text: str, xy: Any, xytext: Any, *, color: str = "k", gid: str | None = None, **kw: Any):
+    """A label at xytext with a thin leader line to the point xy."""
+    kw.setdefault("fontsize", 8.5)
+    return ax.annotate(text, xy=tuple(xy), xytext=tuple(xytext), color=color, gid=gid, zorder=10,
+                       arrowprops=dict(arrowstyle="-", color=color, lw=0.7, shrinkA=2, shrinkB=2), **kw)
+
+
 def _truck_plan(ax: Axes, p: Parameters) -> None:
-    side_y = p.b + 0.32  # frame side members, outside the axle boxes (schematic)
-    x_front, x_rear = p.d_f + 0.45, -p.d_r - 0.45
+    side_y = max(p.b + 0.45, p.p + 0.2)  # frame side members, outside the axle boxes (schematic)
+    x_front, x_rear = p.d_f + p.r_0 + 0.15, -p.d_r - p.r_0 - 0.15
     box = 0.16
-    spring_w, gap = 0.09, 0.12
+    spring_w, gap = 0.09, 0.13
+    long_len = 0.5  # length of the drawn longitudinal elements
 
     # rails
-    x0, x1 = x_rear - 0.9, x_front + 0.9
+    x0, x1 = x_rear - 0.7, x_front + 0.5
     for side, name in ((1, "left"), (-1, "right")):
         ax.plot([x0, x1], [side * p.a, side * p.a], color=_C_RAIL, lw=3.0, alpha=0.6, gid=f"rail-{name}",
                 zorder=1, solid_capstyle="butt")
-    # frame: two side members and a transom
-    frame = Rectangle((x_rear, -side_y), x_front - x_rear, 2 * side_y, fill=False, ec=_C_FRAME, lw=2.5,
-                      gid="frame", zorder=2)
-    ax.add_patch(frame)
+    # frame: two side members, two end members and a transom
+    ax.add_patch(Rectangle((x_rear, -side_y), x_front - x_rear, 2 * side_y, fill=False, ec=_C_FRAME, lw=2.5,
+                           gid="frame", zorder=2))
     ax.add_patch(Rectangle((-0.12, -side_y), 0.24, 2 * side_y, fc="#cfe8cf", ec=_C_FRAME, lw=1.5, zorder=2,
                            gid="transom"))
-    ax.plot([0], [0], marker="+", ms=12, mew=2, color=_C_FRAME, zorder=7, gid="frame-cg")
+    ax.plot([0], [0], marker="+", ms=12, mew=2, color=_C_FRAME, zorder=9, gid="frame-cg")
 
     for k, xw in ((1, p.d_f), (2, -p.d_r)):
         ax.plot([xw, xw], [-p.b, p.b], color=_C_WHEEL, lw=3.0, gid=f"wheelset-{k}", zorder=3)
+        inward = -1.0 if xw > 0 else 1.0
         for side, name in ((1, "left"), (-1, "right")):
             ax.add_patch(Rectangle((xw - p.r_0, side * p.a - 0.065), 2 * p.r_0, 0.13, fc="#d9d9d9", ec=_C_WHEEL,
                                    lw=1.2, zorder=4, gid=f"wheel-{k}-{name}"))
@@ -482,8 +492,7 @@ def _truck_plan(ax: Axes, p: Parameters) -> None:
             ax.add_patch(Rectangle((xw - box / 2, yb - box / 2), box, box, fc="0.35", ec="k", zorder=5,
                                    gid=f"axlebox-{k}-{name}"))
             # longitudinal: from the box towards the transom, to a bracket hanging from the side member
-            inward = -1.0 if xw > 0 else 1.0
-            xb = xw + inward * (box / 2 + 0.42)
+            xb = xw + inward * (box / 2 + long_len)
             _spring_damper(ax, (xw + inward * box / 2, yb), (xb, yb), gap=gap, width=spring_w,
                            gid=f"primary-longitudinal-{k}-{name}", color=_C_PRIMARY)
             ax.plot([xb, xb], [yb - side * gap, side * side_y], color=_C_FRAME, lw=2.0, zorder=2)
@@ -495,88 +504,91 @@ def _truck_plan(ax: Axes, p: Parameters) -> None:
     for side, name in ((1, "left"), (-1, "right")):
         ax.add_patch(Circle((0.0, side * p.p), 0.09, fc="white", ec=_C_SECONDARY, lw=2.0, zorder=6,
                             gid=f"secondary-vertical-{name}"))
-        ax.plot([-0.06, 0.06], [side * p.p - 0.06, side * p.p + 0.06], color=_C_SECONDARY, lw=1.5, zorder=7)
-        ax.plot([-0.06, 0.06], [side * p.p + 0.06, side * p.p - 0.06], color=_C_SECONDARY, lw=1.5, zorder=7)
-    # secondary lateral: from the frame (a bracket on the transom) to the joint / carbody pivot at the centre
-    yj = -0.42
-    _spring_damper(ax, (0.0, yj), (0.0, -0.05), gap=0.1, width=0.08, gid="secondary-lateral", color=_C_SECONDARY)
-    ax.add_patch(Circle((0.0, 0.0), 0.05, fc="white", ec=_C_SECONDARY, lw=1.5, zorder=8, gid="joint-pivot"))
+        for s2 in (1, -1):
+            ax.plot([-0.06, 0.06], [side * p.p - s2 * 0.06, side * p.p + s2 * 0.06], color=_C_SECONDARY, lw=1.5,
+                    zorder=7)
+    # secondary lateral: from a bracket on the transom to the joint above the truck centre
+    y_br = -min(0.55, 0.6 * p.p)
+    _spring_damper(ax, (0.0, y_br), (0.0, -0.06), gap=0.1, width=0.08, gid="secondary-lateral", color=_C_SECONDARY)
 
-    # labels of the elements (left side of the picture for wheelset 2, right for wheelset 1)
-    lab = dict(fontsize=8.5, zorder=10)
+    # labels, with leader lines, outside the busy parts
     yb, xw1, xw2 = p.b, p.d_f, -p.d_r
-    _label(ax, xw1 - box / 2 - 0.21, yb + 0.13, "$k_{px}, C_{px}$", ha="center", va="bottom", color=_C_PRIMARY,
-           **lab)
-    _label(ax, xw1 + 0.12, (yb + side_y) / 2 + 0.02, "$k_{py}, C_{py}$", ha="left", va="center",
-           color=_C_PRIMARY, **lab)
-    _label(ax, xw1 + 0.1, -yb - 0.1, "axle box\n(y = −b)", ha="left", va="top", **lab)
-    _label(ax, 0.14, p.p + 0.12, "$k_{sz}, C_{sz}$ (vertical, at ±p)", ha="left", va="bottom",
-           color=_C_SECONDARY, **lab)
-    _label(ax, 0.14, -0.3, "$k_{sy}, C_{sy}$ (lateral,\nto the joint above)", ha="left", va="center",
-           color=_C_SECONDARY, **lab)
-    _label(ax, 0.12, 0.06, "frame cg", ha="left", va="bottom", color=_C_FRAME, **lab)
-    _label(ax, xw1, -side_y - 0.12, "wheelset 1", ha="center", va="top", **lab)
-    _label(ax, xw2, -side_y - 0.12, "wheelset 2", ha="center", va="top", **lab)
-    _label(ax, x0 + 0.05, p.a + 0.05, "left rail", ha="left", va="bottom", color=_C_RAIL, **lab)
-    _label(ax, x0 + 0.05, -p.a - 0.05, "right rail", ha="left", va="top", color=_C_RAIL, **lab)
+    top = side_y + 0.3
+    _pointer(ax, "$k_{px}, C_{px}$ (longitudinal)", (xw1 - box / 2 - long_len / 2, yb + gap / 2 + 0.04),
+             (xw1 - box / 2 - long_len / 2 - 0.2, top), color=_C_PRIMARY, ha="right", va="bottom")
+    _pointer(ax, "$k_{py}, C_{py}$ (lateral)", (xw1 + gap / 2 + 0.04, (yb + side_y) / 2),
+             (xw1 + 0.3, top), color=_C_PRIMARY, ha="left", va="bottom")
+    _pointer(ax, "axle box", (xw2 - box / 2, yb), (x_rear - 0.2, side_y + 0.15), ha="right", va="bottom")
+    _pointer(ax, "$k_{sz}, C_{sz}$ (vertical, at y = ±p)", (0.0, -p.p - 0.09), (0.0, -side_y - 0.3),
+             color=_C_SECONDARY, ha="center", va="top")
+    _pointer(ax, "$k_{sy}, C_{sy}$ (lateral,\nto the joint above)", (0.05, y_br / 2), (0.35, y_br / 2 - 0.05),
+             color=_C_SECONDARY, ha="left", va="center")
+    _label(ax, 0.12, 0.05, "frame cg", ha="left", va="bottom", color=_C_FRAME, fontsize=8.5)
+    _label(ax, xw1, -side_y - 0.12, "wheelset 1", ha="center", va="top", fontsize=8.5)
+    _label(ax, xw2, -side_y - 0.12, "wheelset 2", ha="center", va="top", fontsize=8.5)
+    _label(ax, x0 + 0.05, p.a + 0.05, "left rail", ha="left", va="bottom", color=_C_RAIL, fontsize=8.5)
+    _label(ax, x0 + 0.05, -p.a - 0.05, "right rail", ha="left", va="top", color=_C_RAIL, fontsize=8.5)
 
     # dimensions: wheelbase below, lateral ones on the right
-    z = -side_y - 0.5
+    z = -side_y - 0.75
     _dimension(ax, (0.0, z), (p.d_f, z), f"$d_f$ = {_fmt(p.d_f)} m", gid="dim-d_f", text_offset=(0, -0.05), va="top")
     _dimension(ax, (-p.d_r, z), (0.0, z), f"$d_r$ = {_fmt(p.d_r)} m", gid="dim-d_r", text_offset=(0, -0.05),
                va="top")
-    ax.plot([0, 0], [z - 0.05, -side_y], ls=":", color="0.5", lw=0.8)
-    for xw in (xw1, xw2):
-        ax.plot([xw, xw], [z - 0.05, -p.b], ls=":", color="0.5", lw=0.8)
+    for xv, z_top in ((0.0, -side_y), (xw1, -side_y - 0.35), (xw2, -side_y - 0.35)):
+        ax.plot([xv, xv], [z - 0.05, z_top], ls=":", color="0.5", lw=0.8)
     xd = x_front + 0.25
     _dimension(ax, (xd, 0.0), (xd, p.a), f"a = {_fmt(p.a)} m", gid="dim-a", text_offset=(0.04, 0), ha="left")
-    _dimension(ax, (xd + 0.55, 0.0), (xd + 0.55, p.b), f"b = {_fmt(p.b)} m", gid="dim-b", text_offset=(0.04, 0),
+    _dimension(ax, (xd + 0.75, 0.0), (xd + 0.75, p.b), f"b = {_fmt(p.b)} m", gid="dim-b", text_offset=(0.04, 0),
                ha="left")
     _dimension(ax, (xd, 0.0), (xd, -p.p), f"p = {_fmt(p.p)} m", gid="dim-p", text_offset=(0.04, 0), ha="left")
-    ax.plot([0, xd + 0.6], [0, 0], ls="-.", color="0.5", lw=0.8, zorder=0)
+    ax.plot([0, xd + 0.8], [0, 0], ls="-.", color="0.5", lw=0.8, zorder=0)
+    ax.plot([xw1 + box / 2, xd + 0.8], [p.b, p.b], ls=":", color="0.5", lw=0.8, zorder=0)
+    ax.plot([0.09, xd], [-p.p, -p.p], ls=":", color="0.5", lw=0.8, zorder=0)
 
     # direction of travel
-    ya = side_y + 0.35
-    ax.annotate("", xy=(x_front + 0.5, ya), xytext=(x_front - 0.5, ya), gid="x-arrow",
+    ya = -side_y - 0.75
+    ax.annotate("", xy=(xd + 1.2, ya), xytext=(xd + 0.2, ya), gid="x-arrow",
                 arrowprops=dict(arrowstyle="-|>", color="k", lw=1.5, mutation_scale=14))
-    _label(ax, x_front - 0.55, ya, "x (forward)", ha="right", va="center", fontsize=9)
+    _label(ax, xd + 0.7, ya - 0.08, "x, forward", ha="center", va="top", fontsize=9)
 
-    ax.set_title("Truck in plan view: primary (blue) and secondary (red) suspension", fontsize=10)
+    ax.set_title("Truck in plan view: primary (blue) and secondary (red) suspension, frame (green)", fontsize=10)
     ax.set_xlabel("x (m), forward")
     ax.set_ylabel("y (m), to the left")
     ax.set_aspect("equal")
-    ax.set_xlim(x0, xd + 1.45)
-    ax.set_ylim(z - 0.3, ya + 0.25)
+    ax.set_xlim(x0, xd + 1.6)
+    ax.set_ylim(z - 0.35, top + 0.3)
 
 
 def _truck_end(ax: Axes, p: Parameters) -> None:
     z_axle = p.r_0
-    z_cg = z_axle + p.h_4  # frame cg, so that the primary lateral element sits at axle height
+    frame_h, box, lat_len = 0.16, 0.18, 0.24
+    # frame cg: h_4 above the axle, so that the primary lateral element sits at axle height, unless that
+    # leaves no room for the primary vertical springs; then the element sits on an arm of the axle box
+    z_cg = z_axle + max(p.h_4, box / 2 + frame_h / 2 + 0.2)
+    z_pl = z_cg - p.h_4  # primary lateral element
     z_lat2 = z_cg + p.h_3  # secondary lateral element
-    half_w = max(p.b, p.p) + 0.22  # frame half width (schematic)
-    frame_h = 0.16
-    box = 0.18
+    y_hanger = p.b + box / 2 + lat_len  # primary lateral elements end on hangers of the frame
+    half_w = max(y_hanger + 0.04, p.p + 0.2)  # frame half width (schematic)
+    z_body = max(z_lat2, z_cg + frame_h / 2 + 0.2) + 0.22
 
-    # rails, wheels and axle (wheels as plain discs seen edge-on)
+    # rails, wheels and axle (wheels as plain discs seen edge-on, behind the frame)
     for side, name in ((1, "left"), (-1, "right")):
         _rail(ax, side * p.a, f"rail-{name}")
         ax.plot([side * p.a], [0.0], "o", ms=5, color="crimson", zorder=8, gid=f"contact-{name}")
         w = np.array([[0.0, -1.0], [0.13, -1.0], [0.13, 1.0], [0.0, 1.0]]) * [1, p.r_0]
         w[:, 0] = side * (p.a - 0.035 + w[:, 0])
-        ax.add_patch(Polygon(w + [0, z_axle], closed=True, fc="#d9d9d9", ec=_C_WHEEL, lw=1.0, zorder=3,
+        ax.add_patch(Polygon(w + [0, z_axle], closed=True, fc="#ececec", ec="0.55", lw=1.0, zorder=1.5,
                              gid=f"wheel-{name}"))
-    ax.add_patch(Rectangle((-p.b, z_axle - 0.06), 2 * p.b, 0.12, fc="0.75", ec=_C_WHEEL, lw=1.0, zorder=2,
+    ax.add_patch(Rectangle((-p.b, z_axle - 0.06), 2 * p.b, 0.12, fc="0.8", ec="0.5", lw=1.0, zorder=1.6,
                            gid="axle"))
     # frame: a beam at the cg height; its cg
     ax.add_patch(Rectangle((-half_w, z_cg - frame_h / 2), 2 * half_w, frame_h, fc="#cfe8cf", ec=_C_FRAME, lw=2.0,
                            zorder=4, gid="frame"))
     ax.plot([0], [z_cg], marker="+", ms=12, mew=2, color=_C_FRAME, zorder=9, gid="frame-cg")
     # carbody / joint above the secondary suspension (schematic)
-    z_body = z_lat2 + 0.22
     ax.add_patch(Rectangle((-half_w - 0.1, z_body), 2 * half_w + 0.2, 0.14, fc=_C_CAR, ec="0.4", lw=1.2, zorder=4,
                            gid="carbody", ls="--"))
 
-    lab = dict(fontsize=8.5, zorder=10)
     for side, name in ((1, "left"), (-1, "right")):
         yb, yp = side * p.b, side * p.p
         ax.add_patch(Rectangle((yb - box / 2, z_axle - box / 2), box, box, fc="0.35", ec="k", zorder=5,
@@ -584,53 +596,58 @@ def _truck_end(ax: Axes, p: Parameters) -> None:
         # primary vertical: box top to the frame's underside
         _spring_damper(ax, (yb, z_axle + box / 2), (yb, z_cg - frame_h / 2), gap=0.12, width=0.08,
                        gid=f"primary-vertical-{name}", color=_C_PRIMARY)
-        # primary lateral: box side (outwards) to a hanger from the frame, at axle height = h_4 below the cg
-        y_h = yb + side * (box / 2 + 0.28)
-        _spring(ax, (yb + side * box / 2, z_axle), (y_h, z_axle), width=0.07, gid=f"primary-lateral-{name}",
-                color=_C_PRIMARY)
-        ax.plot([y_h, y_h], [z_axle - 0.04, z_cg - frame_h / 2], color=_C_FRAME, lw=2.0, zorder=3)
+        # primary lateral: from the box (or an arm of it) outwards to a hanger of the frame, h_4 below the cg
+        y_h, y_arm = side * y_hanger, yb + side * box / 2
+        if z_pl != z_axle:
+            ax.plot([y_arm, y_arm], [z_axle, z_pl], color="0.35", lw=2.5, zorder=3)
+        _spring(ax, (y_arm, z_pl), (y_h, z_pl), width=0.07, gid=f"primary-lateral-{name}", color=_C_PRIMARY)
+        ax.plot([y_h, y_h], [min(z_pl, z_cg) - 0.05, max(z_pl, z_cg)], color=_C_FRAME, lw=2.5, zorder=3)
         # secondary vertical: frame top to the carbody at ±p
         _spring_damper(ax, (yp, z_cg + frame_h / 2), (yp, z_body), gap=0.12, width=0.08,
                        gid=f"secondary-vertical-{name}", color=_C_SECONDARY)
     # secondary lateral at h_3 above the frame cg: a post on the frame, a spring to a bracket of the body
-    ax.plot([0, 0], [z_cg + frame_h / 2, z_lat2], color=_C_FRAME, lw=2.0, zorder=3)
+    ax.plot([0, 0], [z_cg, z_lat2], color=_C_FRAME, lw=2.5, zorder=3)
     _spring(ax, (0.0, z_lat2), (0.42, z_lat2), width=0.07, gid="secondary-lateral", color=_C_SECONDARY)
     ax.plot([0.42, 0.42], [z_lat2, z_body], color="0.4", lw=2.0, zorder=3)
 
-    _label(ax, p.b + 0.1, (z_axle + z_cg) / 2 + 0.02, "$k_{pz}, C_{pz}$", ha="left", va="center",
-           color=_C_PRIMARY, **lab)
-    _label(ax, -p.b - box / 2 - 0.14, z_axle - 0.07, "$k_{py}, C_{py}$", ha="center", va="top",
-           color=_C_PRIMARY, **lab)
-    _label(ax, p.p + 0.1, (z_cg + z_body) / 2 + 0.05, "$k_{sz}, C_{sz}$", ha="left", va="center",
-           color=_C_SECONDARY, **lab)
-    _label(ax, 0.21, z_lat2 + 0.05, "$k_{sy}, C_{sy}$", ha="center", va="bottom", color=_C_SECONDARY, **lab)
-    _label(ax, 0.0, z_body + 0.16, "carbody / joint (schematic)", ha="center", va="bottom", color="0.3", **lab)
-    _label(ax, half_w - 0.05, z_cg, "frame", ha="right", va="center", color=_C_FRAME, **lab)
+    # labels: elements on the right of the picture, heights on the left
+    lab = dict(fontsize=8.5)
+    _pointer(ax, "$k_{pz}, C_{pz}$ (vertical, at ±b)", (p.b + 0.1, (z_axle + box / 2 + z_cg - frame_h / 2) / 2),
+             (half_w + 0.12, z_cg - 0.35), color=_C_PRIMARY, ha="left", va="center", **lab)
+    _pointer(ax, "$k_{py}, C_{py}$ (lateral)", (p.b + box / 2 + lat_len / 2, z_pl - 0.04),
+             (half_w + 0.12, z_axle - 0.3), color=_C_PRIMARY, ha="left", va="center", **lab)
+    _pointer(ax, "axle box", (p.b + box / 2, z_axle - box / 2), (half_w + 0.12, z_axle - 0.5), ha="left",
+             va="center", **lab)
+    _pointer(ax, "$k_{sz}, C_{sz}$ (vertical, at ±p)", (p.p + 0.1, (z_cg + frame_h / 2 + z_body) / 2),
+             (half_w + 0.12, (z_cg + z_body) / 2 + 0.05), color=_C_SECONDARY, ha="left", va="center", **lab)
+    _label(ax, 0.21, z_lat2 + 0.06, "$k_{sy}, C_{sy}$", ha="center", va="bottom", color=_C_SECONDARY, **lab)
+    _label(ax, 0.0, z_body + 0.17, "carbody / joint (schematic)", ha="center", va="bottom", color="0.3", **lab)
+    _label(ax, 0.08, z_cg, "frame cg", ha="left", va="center", color="#1f6f1f", zorder=10, **lab)
 
-    # heights h_3 and h_4 from the frame cg, on the left of the centre line
-    xh = -0.3
-    ax.plot([xh - 0.1, 0.0], [z_cg, z_cg], ls=":", color="0.4", lw=0.9)
-    ax.plot([xh - 0.1, 0.0], [z_lat2, z_lat2], ls=":", color="0.4", lw=0.9)
-    ax.plot([xh - 0.1, -p.b], [z_axle, z_axle], ls=":", color="0.4", lw=0.9)
-    _dimension(ax, (xh, z_cg), (xh, z_lat2), f"$h_3$ = {_fmt(p.h_3)} m", gid="dim-h_3", text_offset=(-0.04, 0),
+    # heights h_3 and h_4 from the frame cg, left of the frame
+    xh = -half_w - 0.15
+    for z_line, y_end in ((z_cg, -half_w), (z_lat2, 0.0), (z_pl, -y_hanger)):
+        ax.plot([xh - 0.08, y_end], [z_line, z_line], ls=":", color="0.4", lw=0.9)
+    _dimension(ax, (xh, z_cg), (xh, z_lat2), f"$h_3$ = {_fmt(p.h_3)} m", gid="dim-h_3", text_offset=(-0.05, 0),
                ha="right")
-    _dimension(ax, (xh, z_axle), (xh, z_cg), f"$h_4$ = {_fmt(p.h_4)} m", gid="dim-h_4", text_offset=(-0.04, 0),
+    _dimension(ax, (xh, z_pl), (xh, z_cg), f"$h_4$ = {_fmt(p.h_4)} m", gid="dim-h_4", text_offset=(-0.05, 0),
                ha="right")
 
     # lateral positions below the rails
     z1, z2, z3 = -0.3, -0.45, -0.6
-    _dimension(ax, (-p.a, z1), (p.a, z1), f"2a = {_fmt(2 * p.a)} m", gid="dim-2a", text_offset=(0, 0.02), va="bottom")
-    _dimension(ax, (-p.b, z2), (p.b, z2), f"2b = {_fmt(2 * p.b)} m", gid="dim-2b", text_offset=(0, 0.02), va="bottom")
-    _dimension(ax, (-p.p, z3), (p.p, z3), f"2p = {_fmt(2 * p.p)} m", gid="dim-2p", text_offset=(0, 0.02), va="bottom")
-    for yv, zt in ((p.a, -0.15), (p.b, z_axle - box / 2), (p.p, z_cg - frame_h / 2)):
+    rows = ((p.a, z1, "a", -0.15, "dim-2a"), (p.b, z2, "b", z_axle - box / 2, "dim-2b"),
+            (p.p, z3, "p", z_cg - frame_h / 2, "dim-2p"))
+    for half, z_row, sym, z_top, gid in rows:
+        _dimension(ax, (-half, z_row), (half, z_row), f"2{sym} = {_fmt(2 * half)} m", gid=gid,
+                   text_offset=(0, 0.02), va="bottom")
         for s in (1, -1):
-            ax.plot([s * yv, s * yv], [zt, {p.a: z1, p.b: z2, p.p: z3}[yv] - 0.03], ls=":", color="0.55", lw=0.8)
+            ax.plot([s * half, s * half], [z_top, z_row - 0.03], ls=":", color="0.55", lw=0.8, zorder=1)
 
     ax.set_title("Truck in end view, seen from ahead: primary (blue) and secondary (red) suspension", fontsize=10)
     ax.set_xlabel("lateral position (m), positive to the vehicle's left")
     ax.set_ylabel("height above the rail crown (m)")
     ax.set_aspect("equal")
-    ax.set_xlim(-half_w - 0.75, half_w + 0.6)
+    ax.set_xlim(xh - 0.75, half_w + 1.25)
     ax.set_ylim(z3 - 0.12, z_body + 0.4)
 
 
