@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
-import io
+import json
 import os
 import re
 import secrets
@@ -54,12 +54,9 @@ pytestmark = pytest.mark.slow
 
 REPO = Path(__file__).resolve().parents[1]
 ARTIFACTS = REPO / "artifacts" / "browser"
-LAB_NOTEBOOK = "notebooks/05_ten_car_trainset.ipynb"
 APP_NOTEBOOK = "notebooks/explorer.ipynb"
 
-# The slider the tests move, found by its description, and the readout that
-# must change when it moves, found by its unit.
-CONICITY_LABEL = re.compile(r"conicity|λ", re.IGNORECASE)
+# The readout must show a speed; a slider moves by one step per key press.
 READOUT_UNIT = "km/h"
 MOVE_KEY = "ArrowRight"
 
@@ -164,6 +161,7 @@ def browser(chromium_executable: str):
 def _page(browser, name: str, request: pytest.FixtureRequest):
     """A fresh context and page; on failure, a screenshot of the whole page."""
     context = browser.new_context(viewport=VIEWPORT, device_scale_factor=1)
+    context.add_init_script(INSTRUMENT)
     page = context.new_page()
     page.set_default_timeout(30_000)
     page.set_default_navigation_timeout(60_000)
@@ -210,6 +208,11 @@ class BinderEnv:
             for k, v in os.environ.items()
             if k not in ("VIRTUAL_ENV", "PYTHONPATH", "PYTHONHOME", "JUPYTER_PATH", "JUPYTER_CONFIG_PATH")
         }
+        # No BLAS thread variables: tests/conftest.py sets them for the test
+        # process, but a student's server has none, and railstab must be fast
+        # without them (it limits BLAS threads itself).
+        for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+            env.pop(var, None)
         env["PATH"] = f"{self.bin}{os.pathsep}{env.get('PATH', '')}"
         for var, sub in [
             ("JUPYTER_CONFIG_DIR", "config"),
@@ -350,6 +353,12 @@ def binder_env(
     settings = env.home / "lab-settings" / "@jupyterlab" / "apputils-extension"
     settings.mkdir(parents=True, exist_ok=True)
     (settings / "notification.jupyterlab-settings").write_text('{"fetchNews": "false", "checkForUpdates": false}\n')
+    # Every cell in the page, not only those scrolled into view: the error
+    # and MathJax checks read the whole notebook.
+    tracker = env.home / "lab-settings" / "@jupyterlab" / "notebook-extension"
+    tracker.mkdir(parents=True, exist_ok=True)
+    (tracker / "tracker.jupyterlab-settings").write_text('{"windowingMode": "none"}\n')
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
     return env
 
 
@@ -487,59 +496,58 @@ def voila(binder_env: BinderEnv) -> Iterator[Server]:
 
 
 # --------------------------------------------------------------------------
-# Widget helpers, shared by the JupyterLab and the Voila tests
+# --------------------------------------------------------------------------
+# The explorer in the page: instrumentation, slider moves, timings
 # --------------------------------------------------------------------------
 
+# Installed in every page before its scripts run: the time of every key
+# press, and of every image drawn onto a canvas of an explorer (ipympl puts
+# each new frame of the figure on its canvas with drawImage).
+INSTRUMENT = """
+window.__rs = {keys: [], draws: [], readout: [], status: []};
+document.addEventListener('keydown', () => window.__rs.keys.push(performance.now()), true);
+const __rsDraw = CanvasRenderingContext2D.prototype.drawImage;
+CanvasRenderingContext2D.prototype.drawImage = function (...args) {
+    if (this.canvas && this.canvas.closest && this.canvas.closest('.railstab-explorer')) {
+        window.__rs.draws.push(performance.now());
+    }
+    return __rsDraw.apply(this, args);
+};
+"""
 
-def _conicity_slider(scope):
-    label = scope.page.locator(".widget-label", has_text=CONICITY_LABEL)
-    return scope.locator(".widget-slider").filter(has=label).first
+# Started on one explorer: every change of its readout and status text, and
+# every new figure image (the inline back-end replaces an <img>).
+OBSERVE = """(root) => {
+    const rs = window.__rs;
+    rs.readout = []; rs.status = []; rs.draws = [];
+    const text = (el) => (el.innerText || el.textContent).replace(/\\s+/g, ' ').trim();
+    const watch = (el, list) => new MutationObserver(() => list.push([performance.now(), text(el)]))
+        .observe(el, {subtree: true, childList: true, characterData: true, attributes: true});
+    watch(root.querySelector('.railstab-readout'), rs.readout);
+    watch(root.querySelector('.railstab-status'), rs.status);
+    new MutationObserver((records) => {
+        const image = (n) => n.nodeName === 'IMG' || (n.querySelector && n.querySelector('img'));
+        if (records.some(r => [...r.addedNodes].some(image)
+                           || (r.type === 'attributes' && r.target.nodeName === 'IMG'))) {
+            rs.draws.push(performance.now());
+        }
+    }).observe(root, {subtree: true, childList: true, attributes: true, attributeFilter: ['src']});
+    return text(root.querySelector('.railstab-readout'));
+}"""
+
+SLIDERS = {"lam": re.compile(r"conicity|λ", re.IGNORECASE), "C_jt": re.compile(r"^C_jt\b")}
+MOVES = 5
+GOALS_S = {"busy": 0.1, "readout": 0.5, "redraw": 1.0}
+QUIET_S = 1.2  # no new frame for this long after the readout and the locus: the redraws are over
 
 
-def _explorer(scope):
-    """The output (of a notebook cell, or of a Voila page) that holds the
-    conicity slider: its readout and figure are looked for there only, not
-    in the other outputs of the notebook."""
-    # has= takes a locator relative to the element filtered: built from the page
-    label = scope.page.locator(".widget-label", has_text=CONICITY_LABEL)
-    slider = scope.page.locator(".widget-slider").filter(has=label)
-    return scope.locator(".jp-OutputArea-output").filter(has=slider).first
+def _explorers(scope):
+    return scope.locator(".railstab-explorer")
 
 
-def _readout_text(scope) -> str:
-    """The text of every text widget (HTML, Label, HTMLMath, Output) that
-    shows a speed, slider descriptions and readouts excluded."""
-    return scope.evaluate(
-        """(root, unit) => {
-            const nodes = [...root.querySelectorAll('.widget-html, .widget-htmlmath, .widget-label, .widget-output')];
-            return nodes
-                .filter(n => !n.closest('.widget-slider') && !n.closest('.jupyter-matplotlib'))
-                .filter(n => !nodes.some(m => m !== n && n.contains(m) && m.textContent.includes(unit)))
-                .map(n => (n.innerText || n.textContent).replace(/\\s+/g, ' ').trim())
-                .filter(t => t.includes(unit))
-                .join(' | ');
-        }""",
-        READOUT_UNIT,
-    )
-
-
-def _figure(scope):
-    """The plot: an ipympl canvas, or an image (Output or Image widget)."""
-    return scope.locator(
-        ".jupyter-matplotlib-canvas-div, .widget-output img, .widget-image, .jp-OutputArea-output img"
-    ).first
-
-
-def _pixels_changed(before: bytes, after: bytes) -> float:
-    """The fraction of pixels that differ between two PNG screenshots."""
-    from PIL import Image, ImageChops
-
-    a = Image.open(io.BytesIO(before)).convert("RGB")
-    b = Image.open(io.BytesIO(after)).convert("RGB")
-    if a.size != b.size:
-        return 1.0
-    diff = ImageChops.difference(a, b).convert("L").point(lambda v: 255 if v > 8 else 0)
-    return sum(diff.histogram()[255:]) / (a.size[0] * a.size[1])
+def _slider(explorer, pattern):
+    label = explorer.page.locator(".widget-label", has_text=pattern)
+    return explorer.locator(".widget-slider").filter(has=label).first
 
 
 def _wait_until(predicate, timeout: float, what: str, interval: float = 0.5):
@@ -553,56 +561,149 @@ def _wait_until(predicate, timeout: float, what: str, interval: float = 0.5):
         time.sleep(interval)
 
 
-def _move_slider_and_check(page, scope, name: str, request: pytest.FixtureRequest, *, check_plot: bool = True):
-    """Move the conicity slider with the keyboard; the readout text (and the
-    plot's pixels) must change. Saves the figure before and after."""
-    ARTIFACTS.mkdir(parents=True, exist_ok=True)
-    slider = _conicity_slider(scope)
-    slider.wait_for(state="visible", timeout=WIDGET_TIMEOUT * 1000)
-    scope = _explorer(scope)
-    readout = _wait_until(lambda: _readout_text(scope), 60, f"{name}: a readout showing {READOUT_UNIT}")
-    figure = _figure(scope)
-    if check_plot:
-        figure.wait_for(state="visible", timeout=60_000)
-        figure.scroll_into_view_if_needed()
-        time.sleep(1.0)  # the first draw of an ipympl canvas arrives after the element
-        before_png = figure.screenshot(path=str(ARTIFACTS / f"{name}-figure-before.png"))
+def _wait_ready(explorer) -> str:
+    """Wait for the explorer's readout and first frame; returns the readout."""
+    explorer.wait_for(state="visible", timeout=WIDGET_TIMEOUT * 1000)
+    readout = explorer.locator(".railstab-readout")
+    _wait_until(lambda: READOUT_UNIT in readout.inner_text(), 120, "the explorer's readout")
+    figure = explorer.locator(".jupyter-matplotlib-canvas-div canvas, .widget-output img").first
+    figure.wait_for(state="visible", timeout=60_000)
+    return readout.inner_text()
+
+
+def _move(page, explorer, pattern, what: str) -> dict[str, float]:
+    """One key press on a slider; the seconds from the press to the busy
+    sign, to the new readout, to the last frame of the figure."""
+    slider = _slider(explorer, pattern)
     handle = slider.locator(".noUi-handle, input[type=range]").first
-    # The slider's own readout shows its value: ipywidgets 8 leaves the
-    # handle's aria-valuenow at the initial value when the keyboard moves it.
     value = slider.locator(".widget-readout").first
-    value_before = value.inner_text()
-    handle.focus()
-    # One key press, one update of the explorer (each costs a critical-speed
-    # search); nouislider moves one step per arrow key.
-    page.keyboard.press(MOVE_KEY)
-    value_after = _wait_until(lambda: (v := value.inner_text()) != value_before and v, 10, f"{name}: the slider moving")
-    new_readout = _wait_until(
-        lambda: (t := _readout_text(scope)) != readout and t,
-        CHANGE_TIMEOUT,
-        f"{name}: the {READOUT_UNIT} readout changing",
+    before_value = value.inner_text()
+    before = page.evaluate("() => window.__rs.readout.length ? window.__rs.readout.at(-1)[1] : null")
+    before = before or explorer.locator(".railstab-readout").inner_text()
+    page.evaluate(
+        "() => { window.__rs.readout = []; window.__rs.status = []; window.__rs.draws = []; window.__rs.keys = []; }"
     )
-    _report(request, f"{name}: conicity {value_before} -> {value_after}; readout {readout!r} -> {new_readout!r}")
-    if check_plot:
-        after_path = ARTIFACTS / f"{name}-figure-after.png"
+    handle.focus()
+    page.keyboard.press(MOVE_KEY)
+    _wait_until(lambda: value.inner_text() != before_value, 10, f"{what}: the slider moving", interval=0.05)
 
-        def redrawn():
-            changed = _pixels_changed(before_png, figure.screenshot(path=str(after_path)))
-            return changed if changed > 0.001 else None
+    def answered():
+        events = page.evaluate("() => window.__rs.readout")
+        return any("computing" not in t and t != before and READOUT_UNIT in t for _, t in events)
 
-        changed = _wait_until(redrawn, CHANGE_TIMEOUT, f"{name}: the plot redrawing", interval=1.0)
-        _report(request, f"{name}: {changed:.1%} of the figure's pixels changed")
-        _report(request, f"screenshots: {ARTIFACTS / f'{name}-figure-before.png'} {after_path}")
-    page.screenshot(path=str(ARTIFACTS / f"{name}-page.png"))
-    _report(request, f"page screenshot: {ARTIFACTS / f'{name}-page.png'}")
+    _wait_until(answered, CHANGE_TIMEOUT, f"{what}: the readout changing", interval=0.05)
+
+    def settled():
+        rs = page.evaluate("() => window.__rs")
+        status_busy = bool(rs["status"]) and "computing" in rs["status"][-1][1]
+        last = max([rs["keys"][0], *rs["draws"]])
+        now = page.evaluate("() => performance.now()")
+        return not status_busy and bool(rs["draws"]) and (now - last) / 1000 > QUIET_S
+
+    _wait_until(settled, CHANGE_TIMEOUT, f"{what}: the figure redrawing", interval=0.1)
+    rs = page.evaluate("() => window.__rs")
+    key = rs["keys"][0]
+    busy = [t for t, text in rs["readout"] if "computing" in text]
+    new = [t for t, text in rs["readout"] if "computing" not in text and text != before]
+    assert busy, f"{what}: no busy sign ('computing…') in the readout; it went {before!r} -> {new!r}"
+    assert busy[0] < new[0], f"{what}: the readout changed before the busy sign appeared"
+    return {
+        "busy": (busy[0] - key) / 1000,
+        "readout": (new[0] - key) / 1000,
+        "redraw": (max(rs["draws"]) - key) / 1000,
+        "value": value.inner_text(),
+    }
+
+
+def _median(values: list[float]) -> float:
+    ordered = sorted(values)
+    n = len(ordered)
+    return ordered[n // 2] if n % 2 else 0.5 * (ordered[n // 2 - 1] + ordered[n // 2])
+
+
+def _measure(page, explorer, app: str, request: pytest.FixtureRequest) -> dict:
+    """MOVES moves of each slider of SLIDERS; medians against the goals."""
+    page.evaluate(OBSERVE, explorer.element_handle())
+    out: dict = {}
+    for name, pattern in SLIDERS.items():
+        moves = [_move(page, explorer, pattern, f"{app} {name} move {i + 1}") for i in range(MOVES)]
+        medians = {k: _median([m[k] for m in moves]) for k in GOALS_S}
+        out[name] = {"moves": moves, "median_s": medians, "goal_s": GOALS_S}
+        _report(
+            request,
+            f"{app} {name}: median busy {medians['busy']:.3f} s, readout {medians['readout']:.3f} s, "
+            f"last redraw {medians['redraw']:.3f} s over {MOVES} moves (goals "
+            + ", ".join(f"{GOALS_S[k]} s" for k in GOALS_S)
+            + ")",
+        )
+    _write_timings(app, out)
+    return out
+
+
+def _write_timings(app: str, timings: dict) -> None:
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    path = ARTIFACTS / "timings.json"
+    data = {}
+    with contextlib.suppress(OSError, ValueError):
+        data = json.loads(path.read_text())
+    data[app] = {
+        **timings,
+        "setup": {
+            "viewport": VIEWPORT,
+            "cores": os.cpu_count(),
+            "blas_variables_for_servers": "none (removed)",
+            "move": f"one {MOVE_KEY} key press on the focused slider handle",
+        },
+    }
+    path.write_text(json.dumps(data, indent=2) + "\n")
+
+
+def _check_fit(explorer, what: str) -> dict:
+    """The figure is not wider than the output area that holds it, and no
+    button label is cut."""
+    sizes = explorer.evaluate(
+        """(root) => {
+            const out = root.closest('.jp-OutputArea-output') || root.parentElement;
+            const fig = root.querySelector('.jupyter-matplotlib-canvas-div canvas, .widget-output img');
+            const o = out.getBoundingClientRect(), f = fig.getBoundingClientRect();
+            const cut = [...root.querySelectorAll('button')]
+                .filter(b => b.offsetParent !== null && b.scrollWidth > b.clientWidth + 1)
+                .map(b => b.innerText);
+            return {output_left: o.left, output_right: o.right, figure_left: f.left, figure_right: f.right,
+                    figure_width: f.width, output_width: o.width, cut_buttons: cut};
+        }"""
+    )
+    assert (
+        sizes["figure_right"] <= sizes["output_right"] + 0.5 and sizes["figure_left"] >= sizes["output_left"] - 0.5
+    ), (
+        f"{what}: the explorer's figure ({sizes['figure_width']:.0f} px) is wider than its output area "
+        f"({sizes['output_width']:.0f} px): {sizes}"
+    )
+    assert not sizes["cut_buttons"], f"{what}: button labels cut: {sizes['cut_buttons']}"
+    return sizes
 
 
 # --------------------------------------------------------------------------
-# The tests
+# JupyterLab: every notebook with Run All
 # --------------------------------------------------------------------------
 
 
 ACTIVE_PANEL = ".jp-NotebookPanel:not(.lm-mod-hidden)"
+NOTEBOOKS = sorted(p.relative_to(REPO).as_posix() for p in (REPO / "notebooks").glob("*.ipynb"))
+
+# An error output: JupyterLab renders errors as stderr; a traceback, or a
+# line "SomethingError: ..." (a warning on stderr is not an error).
+ERRORS_JS = f"""() => [...document.querySelectorAll('{ACTIVE_PANEL} .jp-OutputArea-output')]
+    .map(e => e.innerText || e.textContent)
+    .filter(t => /Traceback|^\\s*\\w*(Error|Exception)\\b.*:/m.test(t))
+    .map(t => t.slice(-1500))"""
+MATHJAX_ERRORS_JS = f"""() => {{
+    const panel = document.querySelector('{ACTIVE_PANEL}');
+    const bad = [...panel.querySelectorAll('mjx-merror, .MathJax_Error, merror, [data-mjx-error]')]
+        .map(e => (e.getAttribute('data-mjx-error') || e.textContent).slice(0, 200));
+    const text = panel.innerText.match(/Math input error[^\\n]*/g) || [];
+    return [...bad, ...text];
+}}"""
 
 
 def _code_prompts(page) -> list[str]:
@@ -612,63 +713,116 @@ def _code_prompts(page) -> list[str]:
     )
 
 
-def _tracebacks(page) -> list[str]:
-    return page.evaluate(
-        f"() => [...document.querySelectorAll('{ACTIVE_PANEL} .jp-OutputArea-output')]"
-        ".map(e => e.textContent).filter(t => /Traceback/.test(t)).map(t => t.slice(-1500))"
-    )
+def _open_sidebar(page) -> None:
+    """The file browser open in the left sidebar, as a student has it."""
+    tab = page.locator(".jp-SideBar.jp-mod-left .lm-TabBar-tab[data-id='filebrowser']").first
+    if tab.count() and "lm-mod-current" not in (tab.get_attribute("class") or ""):
+        tab.click()
+    page.locator("#filebrowser").wait_for(state="visible", timeout=30_000)
 
 
-def test_binder_notebook_05_in_jupyterlab(binder_env, lab, browser, request):
-    """Notebook 05 on Binder: Run All Cells, then the explorer answers its slider."""
-    assert (binder_env.repo / LAB_NOTEBOOK).is_file(), f"{LAB_NOTEBOOK} is missing"
-    started = time.monotonic()
-    with _page(browser, "lab", request) as page:
-        page.goto(f"{lab.url}lab/tree/{LAB_NOTEBOOK}?token={lab.token}")
-        panel = page.locator(ACTIVE_PANEL)
-        panel.locator(".jp-Notebook").wait_for(state="visible", timeout=120_000)
-        # The kernel is ready when the status bar says so ("Python 3
-        # (ipykernel) | Idle"); the toolbar's execution indicator already
-        # says idle while there is no kernel yet.
-        page.locator(".jp-StatusBar-TextItem", has_text="| Idle").first.wait_for(timeout=KERNEL_READY_TIMEOUT * 1000)
+def _run_all(page, notebook: str) -> None:
+    page.locator(".jp-StatusBar-TextItem", has_text="| Idle").first.wait_for(timeout=KERNEL_READY_TIMEOUT * 1000)
+    # as a student would: the menu Run > Run All Cells
+    page.locator(".lm-MenuBar-itemLabel", has_text=re.compile(r"^Run$")).click()
+    page.locator(".lm-Menu-itemLabel").get_by_text("Run All Cells", exact=True).click()
+    done_polls: list[bool] = []
 
-        # As a student would: the menu Run > Run All Cells.
-        page.locator(".lm-MenuBar-itemLabel", has_text=re.compile(r"^Run$")).click()
-        page.locator(".lm-Menu-itemLabel").get_by_text("Run All Cells", exact=True).click()
+    def finished():
+        if page.evaluate(ERRORS_JS):
+            return "error"
+        # every code cell numbered, the kernel idle and the toolbar's
+        # execution indicator (the cells still scheduled) idle -- twice in a
+        # row, since the kernel is idle for a moment between two cells
+        prompts = _code_prompts(page)
+        kernel_idle = page.locator(".jp-StatusBar-TextItem", has_text="| Idle").count() > 0
+        indicator = page.locator(f"{ACTIVE_PANEL} .jp-Notebook-ExecutionIndicator").first
+        cells_idle = indicator.get_attribute("data-status") == "idle"
+        numbered = bool(prompts) and all(re.fullmatch(r"\[\d+\]:", p) for p in prompts)
+        done_polls.append(kernel_idle and cells_idle and numbered)
+        return "done" if done_polls[-2:] == [True, True] else None
 
-        done_polls = []
+    _wait_until(finished, RUN_ALL_TIMEOUT, f"{notebook}: Run All Cells finishing", interval=0.5)
 
-        def finished():
-            prompts = _code_prompts(page)
-            if _tracebacks(page):
-                return "error"
-            # Done: every code cell numbered, the kernel idle, and the
-            # toolbar's execution indicator (which counts the cells still
-            # scheduled) idle too -- twice in a row, since the kernel is idle
-            # for a moment between two cells.
-            kernel_idle = page.locator(".jp-StatusBar-TextItem", has_text="| Idle").count() > 0
-            indicator = page.locator(f"{ACTIVE_PANEL} .jp-Notebook-ExecutionIndicator").first
-            cells_idle = indicator.get_attribute("data-status") == "idle"
-            numbered = bool(prompts) and all(re.fullmatch(r"\[\d+\]:", p) for p in prompts)
-            done_polls.append(kernel_idle and cells_idle and numbered)
-            return "done" if done_polls[-2:] == [True, True] else None
 
-        state = _wait_until(finished, RUN_ALL_TIMEOUT, f"{LAB_NOTEBOOK}: Run All Cells finishing", interval=1.0)
-        errors = _tracebacks(page)
-        assert state == "done" and not errors, f"{LAB_NOTEBOOK} raised:\n" + "\n---\n".join(errors)
-        _report(request, f"lab: notebook loaded and run in {time.monotonic() - started:.0f} s")
-        _move_slider_and_check(page, panel, "lab", request)
-    _report(request, f"lab: browser test {time.monotonic() - started:.0f} s")
+def _shut_down_kernels(server: Server) -> None:
+    """Free the cores for the next notebook."""
+    with contextlib.suppress(Exception):
+        with urllib.request.urlopen(f"{server.url}api/kernels?token={server.token}", timeout=10) as response:
+            kernels = json.loads(response.read())
+        for kernel in kernels:
+            request = urllib.request.Request(
+                f"{server.url}api/kernels/{kernel['id']}?token={server.token}", method="DELETE"
+            )
+            urllib.request.urlopen(request, timeout=20).close()
+
+
+def test_every_notebook_runs_clean_in_jupyterlab(binder_env, lab, browser, request):
+    """Run All in JupyterLab for every notebook: no error output, no MathJax
+    error; a screenshot of each; the explorers fit their output areas; the
+    ten-car explorer's timings."""
+    assert NOTEBOOKS, "no notebooks found"
+    failures: list[str] = []
+    for notebook in NOTEBOOKS:
+        started = time.monotonic()
+        name = Path(notebook).stem
+        with _page(browser, f"lab-{name}", request) as page:
+            page.goto(f"{lab.url}lab/tree/{notebook}?token={lab.token}")
+            panel = page.locator(ACTIVE_PANEL)
+            panel.locator(".jp-Notebook").wait_for(state="visible", timeout=120_000)
+            _open_sidebar(page)
+            try:
+                _run_all(page, notebook)
+            except AssertionError as error:
+                failures.append(f"{notebook}: {error}")
+            errors = page.evaluate(ERRORS_JS)
+            if errors:
+                failures.append(f"{notebook} has error output:\n" + "\n---\n".join(errors))
+            math = page.evaluate(MATHJAX_ERRORS_JS)
+            if math:
+                failures.append(f"{notebook} has MathJax errors: {math}")
+            page.screenshot(path=str(ARTIFACTS / f"lab-{name}.png"), full_page=False)
+            explorers = _explorers(panel)
+            for i in range(explorers.count()):
+                explorer = explorers.nth(i)
+                explorer.scroll_into_view_if_needed()
+                _wait_ready(explorer)
+                time.sleep(0.5)
+                try:
+                    sizes = _check_fit(explorer, f"{notebook} explorer {i + 1}")
+                    _report(
+                        request,
+                        f"{notebook}: explorer {i + 1} figure {sizes['figure_width']:.0f} px "
+                        f"in an output area of {sizes['output_width']:.0f} px",
+                    )
+                except AssertionError as error:
+                    failures.append(str(error))
+                explorer.screenshot(path=str(ARTIFACTS / f"lab-{name}-explorer-{i + 1}.png"))
+                if notebook == APP_NOTEBOOK:
+                    _measure(page, explorer, "jupyterlab", request)
+                    page.screenshot(path=str(ARTIFACTS / "lab-explorer-page.png"), full_page=False)
+        _shut_down_kernels(lab)
+        _report(request, f"{notebook}: {time.monotonic() - started:.0f} s in JupyterLab")
+    assert not failures, "\n\n".join(failures)
+
+
+# --------------------------------------------------------------------------
+# Voila
+# --------------------------------------------------------------------------
 
 
 def test_explorer_as_voila_app(binder_env, voila, browser, request):
-    """`voila notebooks/explorer.ipynb`: the app loads, its slider moves the readout."""
+    """`voila notebooks/explorer.ipynb`: the app loads and fits; timings."""
     assert (binder_env.repo / APP_NOTEBOOK).is_file(), f"{APP_NOTEBOOK} is missing"
     started = time.monotonic()
     with _page(browser, "voila", request) as page:
         page.goto(f"{voila.url}?token={voila.token}")
-        body = page.locator("body")
-        _move_slider_and_check(page, body, "voila", request)
+        explorer = _explorers(page.locator("body")).first
+        _wait_ready(explorer)
+        time.sleep(0.5)
+        _check_fit(explorer, "voila")
+        _measure(page, explorer, "voila", request)
+        page.screenshot(path=str(ARTIFACTS / "voila-page.png"))
         errors = page.evaluate(
             "() => [...document.querySelectorAll('.jp-OutputArea-output')].map(e => e.textContent)"
             ".filter(t => /Traceback/.test(t))"
@@ -684,12 +838,10 @@ def test_binder_voila_badge_url(binder_env, lab, browser, request):
     started = time.monotonic()
     with _page(browser, "binder-voila", request) as page:
         page.goto(f"{lab.url}voila/render/{APP_NOTEBOOK}?token={lab.token}")
-        body = page.locator("body")
-        _conicity_slider(body).wait_for(state="visible", timeout=WIDGET_TIMEOUT * 1000)
-        explorer = _explorer(body)
-        _wait_until(lambda: _readout_text(explorer), 60, f"binder-voila: a readout showing {READOUT_UNIT}")
-        _figure(explorer).wait_for(state="visible", timeout=60_000)
+        explorer = _explorers(page.locator("body")).first
+        _wait_ready(explorer)
         time.sleep(1.0)  # the canvas's first image arrives after the element
+        _check_fit(explorer, "binder-voila")
         page.screenshot(path=str(ARTIFACTS / "binder-voila-page.png"))
-        _report(request, f"page screenshot: {ARTIFACTS / 'binder-voila-page.png'}")
+    _shut_down_kernels(lab)
     _report(request, f"binder-voila: browser test {time.monotonic() - started:.0f} s")

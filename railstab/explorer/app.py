@@ -331,7 +331,12 @@ class StabilityExplorer:
         parts: list[widgets.Widget] = [columns, self.readout, controls]
         if self._canvas.view is not None:
             parts.append(self._canvas.view)
-        return widgets.VBox(parts, layout=widgets.Layout(max_width="100%"))
+        # CSS classes name the parts for the browser test and for styling
+        self.readout.add_class("railstab-readout")
+        self.status.add_class("railstab-status")
+        box = widgets.VBox(parts, layout=widgets.Layout(max_width="100%"))
+        box.add_class("railstab-explorer")
+        return box
 
     # --- current state -----------------------------------------------------
 
