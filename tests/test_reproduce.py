@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 import railstab as rs
+from railstab import output
 from railstab import studies as st
 from railstab.reproduce import process_pool, read_csv, reproduce
 
@@ -253,6 +254,26 @@ def test_cli_out_that_is_a_file_exits_2(tmp_path):
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
 
 
+@pytest.mark.parametrize("case", ["empty", "users-directory"])
+def test_cli_refuses_an_output_before_computing_with_one_line(case, tmp_path):
+    if case == "empty":
+        out, fragment = "", "''"  # the command line's or the library's refusal of the empty path
+    else:
+        out, fragment = str(tmp_path / "mine"), "not an unchanged railstab output (report.md)"
+        (tmp_path / "mine").mkdir()
+        (tmp_path / "mine" / "report.md").write_text("my own report")
+    proc = _cli("--out", out, "--quick", "--workers", "1", cwd=tmp_path)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("railstab: error:") and fragment in lines[0], proc.stderr
+    assert "railstab reproduce" not in proc.stderr  # refused before the computation (no progress bar)
+    if case == "empty":
+        assert list(tmp_path.iterdir()) == []
+    else:
+        assert [p.name for p in (tmp_path / "mine").iterdir()] == ["report.md"]
+        assert (tmp_path / "mine" / "report.md").read_text() == "my own report"
+
+
 def test_cli_quick_run_in_process(tmp_path):
     proc = _cli("--out", str(tmp_path / "out"), "--quick", "--cars", "2", "--workers", "1")
     assert proc.returncode == 0, proc.stderr
@@ -262,6 +283,11 @@ def test_cli_quick_run_in_process(tmp_path):
     assert (tmp_path / "out" / "report.html").is_file()
     _, rows = read_csv(tmp_path / "out" / "consist_length.csv")
     assert [int(r["n_cars"]) for r in rows] == [1, 2]
+    # the manifest lists exactly the files of the summary; nothing is left beside the directory
+    manifest = output.read_manifest(tmp_path / "out")
+    assert manifest is not None and len(manifest["files"]) == int(summary[0].split()[2])
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == sorted([*manifest["files"], output.MANIFEST])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
 
 
 def test_process_pool_starts_every_worker_with_one_blas_thread():
