@@ -70,8 +70,23 @@ def test_text_outputs(capsys):
         (["modes"], "--speed"),
         (["modes", "--speed", "-5"], "--speed"),
         (["modes", "--speed", "nan"], "--speed"),
+        (["modes", "--speed", "-inf"], "--speed"),
         (["frobnicate"], "invalid choice"),
         ([], "required"),
+        # issue 16: exit 2 and one line, never a traceback
+        (["critical-speed", "--set", "a=1e160"], "'a' = 1e+160"),
+        (["critical-speed", "--set", "m_c=1e-300"], "'m_c'"),
+        (["critical-speed", "--range", "50:1e12"], "limit is 1001 points"),
+        (["critical-speed", "--range", "50:1e300"], "limit is 1001 points"),
+        (["critical-speed", "--range", "-50:600"], "0 < LO < HI"),
+        (["critical-speed", "--range", "1e-9:600"], "lowest speed"),
+        (["critical-speed", "--model", "vehicle", "--cars", "7"], "--cars goes with --model trainset"),
+        (["modes", "--model", "wheelset", "--cars", "1", "--speed", "100"], "--cars"),
+        (["critical-speed", "--method", "fast"], "--method"),
+        (["modes", "--speed", "1e9"], "highest speed"),
+        (["reproduce", "--out", ""], "--out"),
+        (["reproduce", "--out", "   "], "--out"),
+        (["reproduce", "--workers", "0"], "--workers"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(capsys, argv, words):
@@ -94,3 +109,136 @@ def test_partial_params_file_notes_the_baseline_fill(tmp_path, capsys):
     status, out, err = run(capsys, "critical-speed", "--json", "--params", str(path))
     assert status == 0 and json.loads(out)["parameters"]["lam"] == 0.03
     assert "note:" in err and "Table 2 values were used" in err and "m_c" in err
+
+
+LIGHT_TRUCK = ["--set", "m_t=1e-6", "--set", "I_tz=1e-6", "--set", "I_tx=1e-6"]
+
+
+@pytest.mark.parametrize("model", [["--model", "vehicle"], ["--cars", "2"]])
+def test_text_output_shows_every_warning_of_the_result(capsys, model):
+    """Issue 16, item 2: a nearly massless truck.  The JSON result says the
+    mass matrix is nearly singular; the text output must say so too."""
+    status, out, err = run(capsys, "critical-speed", "--json", *model, *LIGHT_TRUCK)
+    assert status == 0
+    result_warnings = json.loads(out)["warnings"]
+    assert any("nearly singular" in w for w in result_warnings)
+    status, out_text, err_text = run(capsys, "critical-speed", *model, *LIGHT_TRUCK)
+    assert status == 0 and "km/h" in out_text
+    for w in result_warnings:
+        assert f"railstab: warning: {w}" in err_text
+    # and the parameter outside its plausible range is named, in text and JSON mode alike
+    for text in (err, err_text):
+        assert "warning: parameter 'm_t' = 1e-06 kg is outside its plausible range" in text
+
+
+def test_plausibility_warning_in_text_output(capsys):
+    status, out, err = run(capsys, "critical-speed", "--model", "vehicle", "--set", "lam=0.6")
+    assert status == 0 and "critical speed" in out
+    assert "warning: parameter 'lam' = 0.6 is outside its plausible range 0 to 0.5" in err
+
+
+def test_baseline_has_no_warning_lines(capsys):
+    status, _, err = run(capsys, "critical-speed", "--model", "vehicle")
+    assert status == 0 and err == ""
+
+
+def test_method_option_reaches_the_search(capsys):
+    _, out, _ = run(capsys, "critical-speed", "--json", "--model", "vehicle", "--method", "dense")
+    dense = json.loads(out)
+    assert dense["method"] == "dense"
+    status, out, _ = run(capsys, "critical-speed", "--model", "vehicle", "--method", "dense")
+    assert status == 0 and "dense method" in out
+
+
+def test_negative_range_is_parsed_then_refused_by_validation(capsys):
+    """``-50:600`` is a value of --range (argparse took it for an option)."""
+    status, _, err = run(capsys, "critical-speed", "--range", "-50:600")
+    assert status == 2 and "expected one argument" not in err and "'-50:600'" in err
+
+
+def test_cars_is_the_trainsets_only(capsys):
+    status, out, _ = run(capsys, "modes", "--model", "vehicle", "--speed", "100", "--json")
+    assert status == 0 and json.loads(out)["n_dof"] == 17
+    status, out, _ = run(capsys, "modes", "--cars", "2", "--speed", "100", "--json")
+    assert status == 0 and json.loads(out)["n_cars"] == 2
+
+
+def test_text_numbers_have_a_sensible_precision(capsys):
+    status, out, _ = run(capsys, "modes", "--model", "wheelset", "--speed", "100")
+    assert status == 0
+    numbers = [tok for line in out.splitlines()[2:] for tok in line.split() if tok[0] in "-0123456789"]
+    assert numbers and max(len(tok) for tok in numbers) <= 11, out
+
+
+def test_params_lists_plausible_ranges(capsys):
+    status, out, _ = run(capsys, "params")
+    assert status == 0 and "plausible" in out.splitlines()[0]
+    lam = next(line for line in out.splitlines() if line.startswith("lam "))
+    assert "0 to 0.5" in lam
+    r_0 = next(line for line in out.splitlines() if line.startswith("r_0 "))
+    assert "0.1 to 2" in r_0
+    rows = json.loads(run(capsys, "params", "--json")[1])
+    assert next(r for r in rows if r["name"] == "r_0")["plausible"] == [0.1, 2.0]
+
+
+def _railstab(*argv, env_extra=None, **kwargs):
+    import os
+
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("LC_", "LANG", "PYTHONIO", "PYTHONUTF8"))}
+    env.update(env_extra or {})
+    return subprocess.run(
+        [sys.executable, "-m", "railstab", *argv], capture_output=True, env=env, timeout=120, **kwargs
+    )
+
+
+@pytest.mark.parametrize(
+    "env",
+    [
+        {"LANG": "C"},
+        {"LC_ALL": "C"},
+        {"LC_ALL": "C", "PYTHONUTF8": "0", "PYTHONCOERCECLOCALE": "0"},
+        {"PYTHONIOENCODING": "ascii"},
+        {"PYTHONIOENCODING": "latin-1"},
+        {"LC_ALL": "C.UTF-8"},
+    ],
+)
+def test_params_under_any_locale(env):
+    """Issue 16, item 6: never a UnicodeEncodeError part-way; UTF-8 where the
+    output takes it, ASCII stand-ins ("lambda") where it does not."""
+    proc = _railstab("params", env_extra=env)
+    assert proc.returncode == 0, proc.stderr
+    assert b"Traceback" not in proc.stderr and proc.stderr == b""
+    lines = proc.stdout.splitlines()
+    assert len(lines) == 1 + len(json.loads(_railstab("params", "--json").stdout))
+    lam = next(line for line in lines if line.startswith(b"lam "))
+    assert lam.endswith("wheel conicity λ".encode()) or lam.endswith(b"wheel conicity lambda"), lam
+
+
+def test_warnings_under_an_ascii_output():
+    proc = _railstab("critical-speed", "--model", "vehicle", *LIGHT_TRUCK, env_extra={"PYTHONIOENCODING": "ascii"})
+    assert proc.returncode == 0 and b"Traceback" not in proc.stderr
+    assert b"warning: the mass matrix is nearly singular" in proc.stderr and b"M^-1" in proc.stderr
+
+
+def test_write_error_is_one_line_and_status_1():
+    """``params --json > /dev/full``: the write fails; one line, exit status 1."""
+    with open("/dev/full", "w") as full:
+        proc = subprocess.run(
+            [sys.executable, "-m", "railstab", "params", "--json"], stdout=full, stderr=subprocess.PIPE, timeout=60
+        )
+    assert proc.returncode == 1
+    lines = proc.stderr.decode().strip().splitlines()
+    assert lines == ["railstab: error: cannot write the output: No space left on device"]
+
+
+def test_a_library_bug_is_not_turned_into_a_usage_error(monkeypatch, capsys):
+    """Only input errors are status 2: a plain ValueError from inside the
+    library is a bug and must propagate."""
+    import railstab.cli as cli
+
+    def broken(*args, **kwargs):
+        raise ValueError("an internal inconsistency")
+
+    monkeypatch.setattr(cli, "critical_speed", broken)
+    with pytest.raises(ValueError, match="internal inconsistency"):
+        cli.main(["critical-speed", "--model", "vehicle"])
