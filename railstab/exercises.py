@@ -10,7 +10,15 @@ model changes the answer key with it; nothing numeric is hard-coded.
 Every check accepts ``None`` ("not answered yet"), so that the exercise
 notebook runs from top to bottom before anything is filled in, and turns a
 wrong type (text instead of a number, a list, a result object) into a
-message rather than a traceback.
+message rather than a traceback.  A check looks at the answer's form
+(type, unit written as text, sign, grid) before it computes anything, and
+caches what it computes (critical speeds of the consists, keyed on the
+parameter set and the exercise's arguments), so only the first check of an
+exercise waits for railstab's searches.  The hints a check can give have ids,
+listed in its ``hints`` attribute and returned in :attr:`CheckResult.hints`.
+
+The nbgrader assignment in ``course/`` grades with these checks: its hidden
+tests call :func:`assert_correct` on them.
 
 =====================================  =========================================
 check                                  the exercise
@@ -29,8 +37,11 @@ check                                  the exercise
 Examples
 --------
 >>> import railstab.exercises as ex
->>> print(ex.check_dof_count(None))
-[not answered] Exercise 2 (DOF count): not answered yet — replace `None` with your value and run the cell again.
+>>> result = ex.check_dof_count(None)
+>>> result.status, "not answered yet" in result.message
+('not answered', True)
+>>> ex.check_klingel_frequency("3.1 m/s").hints
+('wrong_unit',)
 """
 
 from __future__ import annotations
@@ -38,6 +49,7 @@ from __future__ import annotations
 import functools
 import math
 import numbers
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -59,6 +71,7 @@ from .studies import TABLE3_CONICITIES
 __all__ = [
     "CheckResult",
     "assert_correct",
+    "clear_cache",
     "check_klingel_frequency",
     "check_dof_count",
     "check_rigid_truck_frequency",
@@ -75,11 +88,26 @@ __all__ = [
 #: The conicities of the paper's Table 3 (the grid of exercise 8), from :mod:`railstab.studies`.
 TABLE_3_CONICITIES: tuple[float, ...] = tuple(TABLE3_CONICITIES)
 
-# How close a wrong answer must come to a "known mistake" (expected value
-# times a factor such as 3.6 or 2π) before the check names that mistake.
-# Wider than any check's tolerance, narrow enough that the factors below
-# (the closest pair is √2 and 1.5) never overlap.
+# How close a wrong answer must come to a "known mistake" (the value the
+# mistaken formula gives) before the check names that mistake.  Wider than any
+# check's tolerance.  Where two mistakes give nearly the same value (for Table 2
+# the Klingel frequency without its square root is within 0.2 % of a factor
+# 3.6 too low) the hint names both.
 _MISTAKE_TOLERANCE = 0.03
+
+# The hints about the form of an answer (text, a collection, ...), which every
+# check of a number can give; see _as_number.
+_FORM_HINTS = (
+    "result_object",
+    "truth_value",
+    "quoted_number",
+    "wrong_unit",
+    "text",
+    "collection",
+    "complex",
+    "not_a_number",
+    "not_finite",
+)
 
 
 @dataclass(frozen=True)
@@ -97,6 +125,10 @@ class CheckResult:
         expected value.
     answered : bool
         False when the answer was still ``None``.
+    hints : tuple of str
+        The ids of the hints in ``message`` (empty for a right or missing
+        answer): each check lists the ids it can give in its ``hints``
+        attribute, e.g. ``check_klingel_frequency.hints``.
 
     Notes
     -----
@@ -109,6 +141,7 @@ class CheckResult:
     correct: bool
     message: str
     answered: bool = True
+    hints: tuple[str, ...] = ()
 
     @property
     def status(self) -> str:
@@ -156,18 +189,34 @@ def assert_correct(result: CheckResult) -> None:
         raise AssertionError(str(result))
 
 
+def clear_cache() -> None:
+    """Forget the critical speeds and model data the checks have computed.
+
+    The checks cache what they compute, keyed on the parameter set and the
+    exercise's arguments (a Parameters is immutable), so a second check of
+    the same exercise takes milliseconds.  Nothing needs clearing when
+    parameters change; this is for measuring the first call, or for tests.
+    """
+    for cached in _CACHED:
+        cached.cache_clear()
+
+
 # --- answer parsing ---------------------------------------------------------
 
 
 class _BadAnswer(Exception):
-    """An answer that cannot be graded; its message says why."""
+    """An answer that cannot be graded; its message says why, its hint id names the case."""
+
+    def __init__(self, message: str, hint: str) -> None:
+        super().__init__(message)
+        self.hint = hint
 
 
-def _not_answered(exercise: str) -> CheckResult:
+def _not_answered(exercise: str, answer_name: str) -> CheckResult:
     return CheckResult(
         exercise,
         False,
-        "not answered yet — replace `None` with your value and run the cell again.",
+        f"not answered yet — replace `None` in `{answer_name} = None` with your value and run the cell again.",
         answered=False,
     )
 
@@ -176,25 +225,36 @@ def _right(exercise: str, message: str) -> CheckResult:
     return CheckResult(exercise, True, message)
 
 
-def _wrong(exercise: str, message: str) -> CheckResult:
-    return CheckResult(exercise, False, message)
+def _wrong(exercise: str, message: str, *hints: str) -> CheckResult:
+    return CheckResult(exercise, False, message, hints=hints)
 
 
-def _as_number(answer: Any, unit: str, result_hint: str = "") -> float:
+# "3.1 Hz", "312,4 km/h", "6e5 N·m/rad": a number followed by a unit
+_NUMBER_WITH_UNIT = re.compile(r"^\s*([-+]?(?:\d+(?:[.,]\d*)?|[.,]\d+)(?:[eE][-+]?\d+)?)\s*([^\d\s].*?)\s*$")
+
+
+def _normal_unit(unit: str) -> str:
+    return unit.lower().replace(" ", "").replace("*", "·").replace(".", "·").replace("kph", "km/h")
+
+
+def _as_number(answer: Any, unit: str, answer_name: str, result_hint: str = "") -> float:
     """The answer as one finite real number, or :class:`_BadAnswer`.
 
     Accepts Python and NumPy numbers and size-1 arrays (a student's
-    ``np.array([3.1])`` or ``x[0:1]`` is still one number).
+    ``np.array([3.1])`` or ``x[0:1]`` is still one number).  Text is refused
+    with a message that says what to write instead; text with a unit says
+    whether the unit is the one asked for.
     """
-    example = f"answer = 12.3  # {unit}" if unit else "answer = 12.3"
+    example = f"`{answer_name} = 12.3`" + (f" (in {unit})" if unit else "")
     if isinstance(answer, CriticalSpeedResult):
         raise _BadAnswer(
             "you passed a whole critical-speed result; pass the number asked for"
             + (f" ({result_hint})" if result_hint else "")
-            + "."
+            + ".",
+            "result_object",
         )
     if isinstance(answer, (bool, np.bool_)):
-        raise _BadAnswer(f"`{answer}` is a truth value, not a number; write e.g. `{example}`.")
+        raise _BadAnswer(f"`{answer}` is a truth value, not a number; write e.g. {example}.", "truth_value")
     if isinstance(answer, str):
         try:
             float(answer.replace(",", "."))
@@ -202,77 +262,115 @@ def _as_number(answer: Any, unit: str, result_hint: str = "") -> float:
         except ValueError:
             parses = False
         if parses:
-            raise _BadAnswer(f"your answer is the text {answer!r}; remove the quotes so that it is a number.")
-        raise _BadAnswer(f"your answer is the text {answer!r}, but a number is expected; write e.g. `{example}`.")
+            raise _BadAnswer(
+                f"your answer is the text {answer!r}; remove the quotes so that it is a number.", "quoted_number"
+            )
+        match = _NUMBER_WITH_UNIT.match(answer)
+        if match and unit:
+            given = match.group(2)
+            if _normal_unit(given) == _normal_unit(unit):
+                raise _BadAnswer(
+                    f"your answer is the text {answer!r}; give the number alone, without quotes and without "
+                    f"the unit ({unit} is understood).",
+                    "quoted_number",
+                )
+            raise _BadAnswer(
+                f"your answer is the text {answer!r}, in {given!r}; the exercise asks for a number in {unit}: "
+                "convert it, and give the number alone, without quotes.",
+                "wrong_unit",
+            )
+        raise _BadAnswer(f"your answer is the text {answer!r}, but a number is expected; write e.g. {example}.", "text")
     if isinstance(answer, (list, tuple, np.ndarray)):
         size = np.size(answer) if not isinstance(answer, (list, tuple)) else len(answer)
         if size != 1:
-            raise _BadAnswer(f"one number is expected, not a collection of {size} values.")
+            raise _BadAnswer(f"one number is expected, not a collection of {size} values.", "collection")
         answer = np.asarray(answer).reshape(-1)[0]
-        return _as_number(answer.item() if hasattr(answer, "item") else answer, unit, result_hint)
+        return _as_number(answer.item() if hasattr(answer, "item") else answer, unit, answer_name, result_hint)
     if isinstance(answer, numbers.Complex) and not isinstance(answer, numbers.Real):
         if answer.imag != 0:
             raise _BadAnswer(
-                "your answer is a complex number; a real number is expected (take `.real`, `abs` or `.imag`?)."
+                "your answer is a complex number; a real number is expected (take `.real`, `abs` or `.imag`?).",
+                "complex",
             )
         answer = answer.real
     if not isinstance(answer, numbers.Real):
-        raise _BadAnswer(f"your answer is a {type(answer).__name__}, but a number is expected; write e.g. `{example}`.")
+        raise _BadAnswer(
+            f"your answer is a {type(answer).__name__}, but a number is expected; write e.g. {example}.",
+            "not_a_number",
+        )
     value = float(answer)
     if not math.isfinite(value):
-        raise _BadAnswer(f"your answer ({value}) is not a finite number.")
+        raise _BadAnswer(f"your answer ({value}) is not a finite number.", "not_finite")
     return value
 
 
-def _graded(exercise: str) -> Callable[[Callable[..., CheckResult]], Callable[..., CheckResult]]:
+def _graded(
+    exercise: str, answer_name: str, hints: Sequence[str]
+) -> Callable[[Callable[..., CheckResult]], Callable[..., CheckResult]]:
     """Wrap a check: ``None`` means not answered, :class:`_BadAnswer` becomes
     a message, so that a check cell never ends in a traceback because of
-    the answer."""
+    the answer.  ``hints`` are the ids of every hint the check can give; the
+    wrapper keeps them as ``check.hints`` and refuses to return another."""
+    declared = frozenset(hints)
 
     def decorate(func: Callable[..., CheckResult]) -> Callable[..., CheckResult]:
         @functools.wraps(func)
         def wrapper(answer: Any = None, *args: Any, **kwargs: Any) -> CheckResult:
             if answer is None:
-                return _not_answered(exercise)
+                return _not_answered(exercise, answer_name)
             try:
-                return func(answer, *args, **kwargs)
+                result = func(answer, *args, **kwargs)
             except _BadAnswer as exc:
-                return _wrong(exercise, str(exc))
+                result = _wrong(exercise, str(exc), exc.hint)
+            undeclared = set(result.hints) - declared
+            if undeclared:
+                raise RuntimeError(f"{func.__name__} gave hints {sorted(undeclared)} that it does not declare")
+            return result
 
+        wrapper.hints = declared  # type: ignore[attr-defined]
         return wrapper
 
     return decorate
 
 
-def _known_mistake(answer: float, expected: float, mistakes: Sequence[tuple[float, str]]) -> str | None:
-    """The hint of the first mistake whose value ``factor × expected`` the
-    answer matches within :data:`_MISTAKE_TOLERANCE`."""
-    for factor, hint in mistakes:
-        target = factor * expected
-        if target != 0 and abs(answer / target - 1.0) < _MISTAKE_TOLERANCE:
-            return hint
-    return None
+def _known_mistake(
+    answer: float, expected: float, mistakes: Sequence[tuple[str, float, str]]
+) -> tuple[tuple[str, ...], str] | None:
+    """The ids and the hint of every mistake whose value ``factor × expected``
+    the answer matches within :data:`_MISTAKE_TOLERANCE` (several when two
+    mistakes give nearly the same value), or None."""
+    found = [
+        (hint_id, hint)
+        for hint_id, factor, hint in mistakes
+        if factor * expected != 0 and abs(answer / (factor * expected) - 1.0) < _MISTAKE_TOLERANCE
+    ]
+    if not found:
+        return None
+    return tuple(h for h, _ in found), " Or: ".join(text for _, text in found)
 
 
 def _direction(answer: float, expected: float) -> str:
     return "too high" if answer > expected else "too low"
 
 
-_UNIT_MISTAKES_HZ: tuple[tuple[float, str], ...] = (
+_UNIT_MISTAKES_HZ: tuple[tuple[str, float, str], ...] = (
     (
+        "rad_per_s",
         2 * math.pi,
         "your value is about a factor 2π too high — that is an angular frequency in rad/s; "
         "the exercise asks for Hz (f = ω / 2π).",
     ),
-    (1 / (2 * math.pi), "your value is about a factor 2π too low — check where 2π goes: f = ω / 2π."),
-    (3.6, "your value is about a factor 3.6 too high — check the units: km/h vs m/s (`rs.ms` converts)."),
-    (1 / 3.6, "your value is about a factor 3.6 too low — check the units: km/h vs m/s."),
+    ("two_pi_low", 1 / (2 * math.pi), "your value is about a factor 2π too low — check where 2π goes: f = ω / 2π."),
+    ("kmh_high", 3.6, "your value is about a factor 3.6 too high — check the units: km/h vs m/s (`rs.ms` converts)."),
+    ("kmh_low", 1 / 3.6, "your value is about a factor 3.6 too low — check the units: km/h vs m/s."),
     (
+        "kmh_and_rad",
         3.6 * 2 * math.pi,
         "your value is too high by both the km/h→m/s factor and 2π: "
         "convert the speed to m/s and give the frequency in Hz, not rad/s.",
     ),
 )
+_UNIT_HINTS_HZ = tuple(h for h, _, _ in _UNIT_MISTAKES_HZ)
 
 
 def _params(params: Parameters | None) -> Parameters:
@@ -290,20 +388,45 @@ def _positive_speed_kmh(speed_kmh: float) -> float:
     return v
 
 
-# --- the expected values ------------------------------------------------------
+def _n_cars(n_cars: Any) -> int:
+    if isinstance(n_cars, (bool, np.bool_)) or not isinstance(n_cars, numbers.Integral) or n_cars < 1:
+        raise ValueError(f"n_cars = {n_cars!r} is not allowed: a whole number of cars >= 1 is needed")
+    return int(n_cars)
+
+
+# --- the expected values, cached ---------------------------------------------------
 # The closed forms of railstab.closed_forms, each checked against the models'
 # limits in tests/test_analysis.py; the hints evaluate the same forms with the
-# mistaken inputs (one wheel's creep, the textbook f_11 = f_33, ...).
+# mistaken inputs (one wheel's creep, the textbook f_11 = f_33, ...).  The
+# searches are cached on (parameter set, arguments): a Parameters is a frozen,
+# hashable dataclass, so a changed set is a new key.
 
 
 def _one_wheel(p: Parameters) -> Parameters:
     """The set with one wheel's creep where both wheels' belongs."""
     return p.replace(f_11=p.f_11 / 2, f_33=p.f_33 / 2)
 
+
+@functools.lru_cache(maxsize=256)
 def _trainset_critical(p: Parameters, n_cars: int, end_truck_secondary_yaw: bool = True) -> CriticalSpeedResult:
-    """The critical speed with the defaults a student calls (cached: several
+    """The critical speed with the defaults a student calls (several
     exercises and their solutions ask for the same consist)."""
     return critical_speed(Trainset(p, n_cars, end_truck_secondary_yaw=end_truck_secondary_yaw))
+
+
+@functools.lru_cache(maxsize=64)
+def _trainset_labels(n_cars: int) -> tuple[str, ...]:
+    """The DOF labels of an ``n_cars`` trainset (they do not depend on the parameter values)."""
+    return tuple(Trainset(baseline(), n_cars).dof_labels)
+
+
+@functools.lru_cache(maxsize=64)
+def _yaw_spring_with_inertia(p: Parameters, k_psi: float) -> CriticalSpeedResult:
+    """The yaw-spring wheelset with its full yaw inertia (the mistake of exercise 7a)."""
+    return critical_speed(yaw_spring_wheelset(p, k_psi, yaw_inertia=None), (1.0, 300.0))
+
+
+_CACHED = (_trainset_critical, _trainset_labels, _yaw_spring_with_inertia)
 
 
 def _optional(compute: Callable[[], CriticalSpeedResult]) -> CriticalSpeedResult | None:
@@ -324,8 +447,10 @@ def _found_kmh(result: CriticalSpeedResult, what: str) -> float:
 
 # --- the checks -----------------------------------------------------------------
 
+_KLINGEL_HINTS = ("not_positive", *_UNIT_HINTS_HZ, "full_gauge", "sqrt2_high", "no_sqrt", "general")
 
-@_graded("Exercise 1 (Klingel frequency)")
+
+@_graded("Exercise 1 (Klingel frequency)", "klingel_frequency_hz", _FORM_HINTS + _KLINGEL_HINTS)
 def check_klingel_frequency(answer: Any, *, speed_kmh: float = 250.0, params: Parameters | None = None) -> CheckResult:
     """Exercise 1: kinematic (Klingel) frequency of the Table 2 wheelset, Hz.
 
@@ -346,46 +471,57 @@ def check_klingel_frequency(answer: Any, *, speed_kmh: float = 250.0, params: Pa
     -----
     Expected: V/(2π) √(λ/(r_0 a)) with V in m/s.  Tolerance 1 %: Table 2 is
     given to three or four figures, so rounding stays well inside it, while
-    every mistake the hints name (2π, 3.6, √2) is far outside.
+    every mistake the hints name (2π, 3.6, √2, the missing square root) is
+    far outside.
     """
     name = "Exercise 1 (Klingel frequency)"
     p = _params(params)
-    expected = klingel_frequency(p, ms(_positive_speed_kmh(speed_kmh)))
-    value = _as_number(answer, "Hz")
+    speed = ms(_positive_speed_kmh(speed_kmh))
+    value = _as_number(answer, "Hz", "klingel_frequency_hz")
+    if value <= 0:
+        return _wrong(name, "a frequency |Im s| / 2π is positive.", "not_positive")
+    expected = klingel_frequency(p, speed)
     if abs(value / expected - 1) <= 0.01:
         return _right(
             name,
             "The free wheelset sways at this frequency in the large-creep limit, "
             "whatever its mass — the frequency comes from geometry and speed alone.",
         )
-    if value <= 0:
-        return _wrong(name, "a frequency |Im s| / 2π is positive.")
+    no_sqrt = speed / (2 * math.pi) * (p.lam / (p.r_0 * p.a))  # the wavelength 2π r_0 a / λ
     hint = _known_mistake(
         value,
         expected,
         _UNIT_MISTAKES_HZ
         + (
             (
+                "full_gauge",
                 math.sqrt(0.5),
                 "your value is about a factor √2 too low — use the semi-gauge a and the rolling "
                 "radius r_0, not the full gauge or the wheel diameter.",
             ),
-            (math.sqrt(2.0), "your value is about a factor √2 too high — check λ, r_0 and a under the square root."),
             (
-                1 / expected * (ms(speed_kmh) / (2 * math.pi)) * (p.lam / (p.r_0 * p.a)),
-                "did you forget the square root? The wavelength is 2π √(r_0 a / λ).",
+                "sqrt2_high",
+                math.sqrt(2.0),
+                "your value is about a factor √2 too high — check λ, r_0 and a under the square root.",
             ),
+            ("no_sqrt", no_sqrt / expected, "did you forget the square root? The wavelength is 2π √(r_0 a / λ)."),
         ),
     )
+    if hint:
+        return _wrong(name, hint[1], *hint[0])
     return _wrong(
         name,
-        hint
-        or f"your value is {_direction(value, expected)}. The Klingel wavelength is "
+        f"your value is {_direction(value, expected)}. The Klingel wavelength is "
         "2π √(r_0 a / λ); the frequency is the speed (in m/s) divided by it.",
+        "general",
     )
 
 
-@_graded("Exercise 2 (DOF count)")
+@_graded(
+    "Exercise 2 (DOF count)",
+    "n_dof_seven_cars",
+    _FORM_HINTS + ("not_whole", "ten_car", "carbody_coordinates", "trucks_and_joints", "carbody_roll", "general"),
+)
 def check_dof_count(answer: Any, *, n_cars: int = 7) -> CheckResult:
     """Exercise 2: number of degrees of freedom of an ``n_cars``-car
     articulated trainset.
@@ -393,45 +529,52 @@ def check_dof_count(answer: Any, *, n_cars: int = 7) -> CheckResult:
     Expected: ``Trainset(n_cars=n_cars).n_dof``, exactly (a count).
     """
     name = "Exercise 2 (DOF count)"
-    model = Trainset(baseline(), n_cars)
-    expected = model.n_dof
-    value = _as_number(answer, "")
-    if value != round(value):
-        return _wrong(name, "a number of coordinates is a whole number.")
+    n = _n_cars(n_cars)
+    value = _as_number(answer, "", "n_dof_seven_cars")
+    if value != round(value) or value < 0:
+        return _wrong(name, "a number of coordinates is a whole number, zero or more.", "not_whole")
     count = int(round(value))
+    expected = len(_trainset_labels(n))
     if count == expected:
         return _right(
             name,
             "The carbodies' lateral and yaw motions follow from the joints, so each car "
             "adds only its roll; the trucks add seven each.",
         )
-    n = model.n_cars
-    ten_car = Trainset(baseline(), 10).n_dof
-    if count == ten_car and n != 10:
-        return _wrong(name, f"that is the ten-car count of Table 1; this trainset has {n} cars.")
+    if count == len(_trainset_labels(10)) and n != 10:
+        return _wrong(name, f"that is the ten-car count of Table 1; this trainset has {n} cars.", "ten_car")
     # a conventional reading: every carbody with lateral, yaw and roll, plus the joints
     if count in (7 * (n + 1) + 3 * n, 7 * (n + 1) + 3 * n + (n + 1), 7 * 2 * n + 3 * n):
         return _wrong(
             name,
             "too many: in an articulated trainset a carbody's lateral and yaw are not "
             "coordinates — they follow from the lateral motion of its two joints (Section 3.4).",
+            "carbody_coordinates",
         )
     if count in (7 * n + (n + 1) + n, 7 * n + n + n, 7 * (n + 1) + n + n):
         return _wrong(
             name,
             "too few: count the trucks and the joints again — with shared trucks there is "
             "one more truck (and one more joint point) than there are cars.",
+            "trucks_and_joints",
         )
     if count in (7 * (n + 1) + (n + 1), 7 * (n + 1)):
-        return _wrong(name, "too few: each carbody also rolls, and its roll is a coordinate of its own.")
+        return _wrong(
+            name, "too few: each carbody also rolls, and its roll is a coordinate of its own.", "carbody_roll"
+        )
     return _wrong(
         name,
         f"{'too many' if count > expected else 'too few'}. Count per truck (two wheelsets "
         "and a frame), per joint and per car, as in Table 1.",
+        "general",
     )
 
 
-@_graded("Exercise 3 (rigid-truck kinematic frequency)")
+@_graded(
+    "Exercise 3 (rigid-truck kinematic frequency)",
+    "rigid_truck_frequency_hz",
+    _FORM_HINTS + ("not_positive", "free_wheelset", "equal_creep", "full_wheelbase", *_UNIT_HINTS_HZ, "general"),
+)
 def check_rigid_truck_frequency(
     answer: Any, *, speed_kmh: float = 250.0, params: Parameters | None = None
 ) -> CheckResult:
@@ -447,46 +590,55 @@ def check_rigid_truck_frequency(
     name = "Exercise 3 (rigid-truck kinematic frequency)"
     p = _params(params)
     speed = ms(_positive_speed_kmh(speed_kmh))
+    value = _as_number(answer, "Hz", "rigid_truck_frequency_hz")
+    if value <= 0:
+        return _wrong(name, "a frequency |Im s| / 2π is positive.", "not_positive")
     expected = rigid_truck_frequency(p, speed)
-    value = _as_number(answer, "Hz")
     if abs(value / expected - 1) <= 0.01:
         return _right(
             name,
             "Holding two wheelsets parallel slows the kinematic oscillation: "
             "the wheelbase enters through (f_11/f_33) d²/a².",
         )
-    if value <= 0:
-        return _wrong(name, "a frequency |Im s| / 2π is positive.")
     hint = _known_mistake(
         value,
         expected,
         (
             (
+                "free_wheelset",
                 klingel_frequency(p, speed) / expected,
                 "that is the free wheelset's kinematic frequency; a rigid truck "
                 "is slower — its wheelbase enters the formula.",
             ),
             (
+                "equal_creep",
                 rigid_truck_frequency(p.replace(f_11=p.f_33), speed) / expected,
                 "that is the textbook form with f_11 = f_33; Table 2's lateral and longitudinal creep "
                 "coefficients differ, keep their ratio f_11/f_33.",
             ),
             (
+                "full_wheelbase",
                 rigid_truck_frequency(p.replace(d_f=2 * p.d_f, d_r=2 * p.d_r), speed) / expected,
                 "d is half the wheelbase (the distance from the truck's centre to each wheelset).",
             ),
         )
         + _UNIT_MISTAKES_HZ,
     )
+    if hint:
+        return _wrong(name, hint[1], *hint[0])
     return _wrong(
         name,
-        hint
-        or f"your value is {_direction(value, expected)}. Start from the Klingel "
+        f"your value is {_direction(value, expected)}. Start from the Klingel "
         "frequency and divide by √(1 + (f_11/f_33) d²/a²).",
+        "general",
     )
 
 
-@_graded("Exercise 4 (10-car critical speed)")
+@_graded(
+    "Exercise 4 (10-car critical speed)",
+    "critical_speed_kmh",
+    _FORM_HINTS + ("not_positive", "m_per_s", "paper_value", "no_end_truck_yaw", "general"),
+)
 def check_critical_speed(answer: Any, *, n_cars: int = 10, params: Parameters | None = None) -> CheckResult:
     """Exercise 4: critical speed of the baseline ``n_cars``-car trainset, km/h.
 
@@ -496,37 +648,48 @@ def check_critical_speed(answer: Any, *, n_cars: int = 10, params: Parameters | 
     options).  Tolerance ±1 km/h: ten times ``critical_speed``'s own 0.1 km/h,
     so a coarser bracket or a value read off a growth-rate plot passes.
     """
-    name = f"Exercise 4 ({n_cars}-car critical speed)"
+    n = _n_cars(n_cars)
+    name = f"Exercise 4 ({n}-car critical speed)"
     p = _params(params)
-    result = _trainset_critical(p, n_cars)
-    expected = _found_kmh(result, name)
-    value = _as_number(answer, "km/h", "`result.speed_kmh`")
+    value = _as_number(answer, "km/h", "critical_speed_kmh", "`result.speed_kmh`")
+    if value <= 0:
+        return _wrong(name, "a speed is positive.", "not_positive")
+    expected = _found_kmh(_trainset_critical(p, n), name)
     if abs(value - expected) <= 1.0:
         return _right(name, "Above this speed one root of the consist has a positive real part: the train hunts.")
     if abs(value / (expected / 3.6) - 1) < _MISTAKE_TOLERANCE:
-        return _wrong(name, "that looks like m/s; the exercise asks for km/h (`result.speed_kmh`, or × 3.6).")
-    if abs(value - 311.0) <= 0.5 and n_cars == 10 and params is None:
+        return _wrong(
+            name, "that looks like m/s; the exercise asks for km/h (`result.speed_kmh`, or × 3.6).", "m_per_s"
+        )
+    if abs(value - 311.0) <= 0.5 and n == 10 and params is None:
         return _wrong(
             name,
             "that is the paper's value (Section 5.1); compute railstab's own with "
             "`rs.critical_speed(rs.Trainset(rs.baseline(), 10))` — the two differ a little.",
+            "paper_value",
         )
     # only worth the extra solve when the answer is far off
-    r_other = _optional(lambda: _trainset_critical(p, n_cars, False)) if abs(value - expected) > 5.0 else None
+    r_other = _optional(lambda: _trainset_critical(p, n, False)) if abs(value - expected) > 5.0 else None
     if r_other is not None and r_other.found and abs(value - r_other.speed_kmh) <= 1.0:
         return _wrong(
             name,
             "that is the model without the end trucks' secondary yaw resistance; "
             "use the default model (`end_truck_secondary_yaw=True`).",
+            "no_end_truck_yaw",
         )
     return _wrong(
         name,
         f"your value is {_direction(value, expected)}. Use the baseline parameters "
-        f"(`rs.baseline()`), {n_cars} cars, and the default search range.",
+        f"(`rs.baseline()`), {n} cars, and the default search range.",
+        "general",
     )
 
 
-@_graded("Exercise 5 (dominant element of the hunting mode)")
+@_graded(
+    "Exercise 5 (dominant element of the hunting mode)",
+    "dominant_dof_label",
+    ("result_object", "not_text", "not_a_label", "right_body", "further_back", "further_forward", "general"),
+)
 def check_dominant_element(answer: Any, *, n_cars: int = 10, params: Parameters | None = None) -> CheckResult:
     """Exercise 5: the DOF label (e.g. ``"t3.w1.y"``) of the largest element
     of the hunting mode at the critical speed of the ``n_cars``-car trainset.
@@ -537,28 +700,32 @@ def check_dominant_element(answer: Any, *, n_cars: int = 10, params: Parameters 
     compared case-insensitively, spaces removed.
     """
     name = "Exercise 5 (dominant element of the hunting mode)"
+    n = _n_cars(n_cars)
     p = _params(params)
-    result = _trainset_critical(p, n_cars)
-    _found_kmh(result, name)
-    expected = result.dominant_dof
+    if isinstance(answer, CriticalSpeedResult):
+        return _wrong(
+            name,
+            "you passed the whole result; pass the *label* of the largest element of its mode shape (a string).",
+            "result_object",
+        )
     if not isinstance(answer, str):
-        if isinstance(answer, CriticalSpeedResult):
-            return _wrong(
-                name,
-                "you passed the whole result; pass the *label* of the largest element of its mode shape (a string).",
-            )
         return _wrong(
             name,
             f'a DOF label is text in quotes, like "t1.w1.yaw" or "j2.y", not a value of type {type(answer).__name__}.',
+            "not_text",
         )
     label = answer.strip().replace(" ", "").lower()
-    labels = {lab.lower(): lab for lab in result.labels}
+    labels = {lab.lower(): lab for lab in _trainset_labels(n)}
     if label not in labels:
         return _wrong(
             name,
-            f"{answer!r} is not a DOF label of the {n_cars}-car trainset; the labels are in "
+            f"{answer!r} is not a DOF label of the {n}-car trainset; the labels are in "
             '`model.dof_labels` (e.g. "t1.w1.yaw", "t4.roll", "j2.y", "c3.roll").',
+            "not_a_label",
         )
+    result = _trainset_critical(p, n)
+    _found_kmh(result, name)
+    expected = result.dominant_dof
     if labels[label] == expected:
         return _right(
             name,
@@ -577,14 +744,17 @@ def check_dominant_element(answer: Any, *, n_cars: int = 10, params: Parameters 
             name,
             "right body, but another of its coordinates has a larger amplitude: compare "
             "`abs(result.mode_shape)` over all of that body's labels.",
+            "right_body",
         )
     if (kind, coordinate) == (e_kind, e_coordinate):
-        where = "further back along the train" if number < e_number else "further forward along the train"
-        return _wrong(name, f"right kind of coordinate, but look {where}.")
+        if number < e_number:
+            return _wrong(name, "right kind of coordinate, but look further back along the train.", "further_back")
+        return _wrong(name, "right kind of coordinate, but look further forward along the train.", "further_forward")
     return _wrong(
         name,
         "not that one: find the largest `abs()` of `result.mode_shape` "
         "(`np.argmax`) and read its label in `result.labels`.",
+        "general",
     )
 
 
@@ -630,7 +800,11 @@ _LOWER_WORDS = frozenset(
 _SAME_WORDS = frozenset({"same", "unchanged", "no change", "none", "neither", "0", "nothing"})
 
 
-@_graded("Exercise 6 (yaw damping: which direction)")
+@_graded(
+    "Exercise 6 (yaw damping: which direction)",
+    "yaw_damping_effect",
+    ("not_text", "not_a_direction", "wrong_direction"),
+)
 def check_yaw_damping_direction(
     answer: Any, *, factor: float = 1.5, n_cars: int = 10, params: Parameters | None = None
 ) -> CheckResult:
@@ -645,13 +819,13 @@ def check_yaw_damping_direction(
     speeds' tolerances) counts as "no change".
     """
     name = "Exercise 6 (yaw damping: which direction)"
+    n = _n_cars(n_cars)
     p = _params(params)
-    base = _found_kmh(_trainset_critical(p, n_cars), name)
-    changed = _found_kmh(_trainset_critical(p.replace(C_jtf=p.C_jtf * factor, C_jtm=p.C_jtm * factor), n_cars), name)
-    difference = changed - base
-    expected = "same" if abs(difference) <= 0.2 else ("raise" if difference > 0 else "lower")
+    factor = float(factor)
+    if not math.isfinite(factor) or factor < 0 or factor == 1:
+        raise ValueError(f"factor = {factor!r} is not allowed: a finite scale factor >= 0 other than 1 is needed")
     if isinstance(answer, (bool, np.bool_)) or not isinstance(answer, (str, numbers.Real)):
-        return _wrong(name, 'answer with a word in quotes: "raise" or "lower".')
+        return _wrong(name, 'answer with a word in quotes: "raise" or "lower".', "not_text")
     word = str(answer).strip().lower()
     if isinstance(answer, numbers.Real) and not isinstance(answer, str):
         word = "+1" if answer > 0 else ("-1" if answer < 0 else "0")
@@ -662,7 +836,11 @@ def check_yaw_damping_direction(
     elif word in _SAME_WORDS:
         given = "same"
     else:
-        return _wrong(name, f'{answer!r} is not a direction; answer "raise" or "lower".')
+        return _wrong(name, f'{answer!r} is not a direction; answer "raise" or "lower".', "not_a_direction")
+    base = _found_kmh(_trainset_critical(p, n), name)
+    changed = _found_kmh(_trainset_critical(p.replace(C_jtf=p.C_jtf * factor, C_jtm=p.C_jtm * factor), n), name)
+    difference = changed - base
+    expected = "same" if abs(difference) <= 0.2 else ("raise" if difference > 0 else "lower")
     if given == expected:
         return _right(
             name, "Compare with the paper's Figure 6 (Section 5.2), which varies the yaw damping over a wide range."
@@ -672,10 +850,16 @@ def check_yaw_damping_direction(
         "not this direction. Compute `rs.critical_speed` for the baseline and for the set with "
         "`C_jtf` and `C_jtm` both multiplied by the factor, and compare — the dampers act on the "
         "yaw of each truck relative to its carbody.",
+        "wrong_direction",
     )
 
 
-@_graded("Exercise 7a (yaw-spring wheelset critical speed)")
+@_graded(
+    "Exercise 7a (yaw-spring wheelset critical speed)",
+    "yaw_spring_critical_speed_kmh",
+    _FORM_HINTS
+    + ("not_positive", "m_per_s", "kmh_twice", "squared_m_per_s", "squared_kmh", "one_wheel", "yaw_inertia", "general"),
+)
 def check_yaw_spring_critical_speed(
     answer: Any, *, k_psi: float = 6e5, params: Parameters | None = None
 ) -> CheckResult:
@@ -692,51 +876,65 @@ def check_yaw_spring_critical_speed(
     """
     name = "Exercise 7a (yaw-spring wheelset critical speed)"
     p = _params(params)
-    expected_ms = yaw_spring_critical_speed(p, float(k_psi))
+    k_psi = float(k_psi)
+    expected_ms = yaw_spring_critical_speed(p, k_psi)
     if not math.isfinite(expected_ms):
         raise ValueError(f"k_psi = {k_psi!r} N·m/rad is at or above the bound: this wheelset never hunts")
+    value = _as_number(answer, "km/h", "yaw_spring_critical_speed_kmh", "`result.speed_kmh`")
+    if value <= 0:
+        return _wrong(name, "a speed is positive; if you solved for V², take the positive root.", "not_positive")
     expected = kmh(expected_ms)
-    value = _as_number(answer, "km/h", "`result.speed_kmh`")
     if abs(value / expected - 1) <= 0.005:
         return _right(
             name,
             "A yaw spring alone gives a finite critical speed; the closed form and the "
             "model agree when the yaw inertia is negligible.",
         )
-    if value <= 0:
-        return _wrong(name, "a speed is positive; if you solved for V², take the positive root.")
     mistakes = [
-        (1 / 3.6, "that looks like m/s; the exercise asks for km/h (× 3.6)."),
-        (3.6, "your value is about a factor 3.6 too high — check the units: convert once, m/s → km/h."),
-        (expected_ms / 3.6, "that looks like V² in m²/s²; take the square root (and convert to km/h)."),
-        (kmh(expected_ms**2) / expected, "that looks like V² — take the square root before converting."),
+        ("m_per_s", 1 / 3.6, "that looks like m/s; the exercise asks for km/h (× 3.6)."),
+        ("kmh_twice", 3.6, "your value is about a factor 3.6 too high — check the units: convert once, m/s → km/h."),
+        (
+            "squared_m_per_s",
+            expected_ms / 3.6,
+            "that looks like V² in m²/s²; take the square root (and convert to km/h).",
+        ),
+        ("squared_kmh", kmh(expected_ms**2) / expected, "that looks like V² — take the square root before converting."),
     ]
-    one_wheel = yaw_spring_critical_speed(_one_wheel(p), float(k_psi))
+    one_wheel = yaw_spring_critical_speed(_one_wheel(p), k_psi)
     if math.isfinite(one_wheel):
         mistakes.append(
-            (kmh(one_wheel) / expected, "did you use both wheels' creep forces? F_1 = 2 f_11 and F_3 = 2 f_33.")
+            (
+                "one_wheel",
+                kmh(one_wheel) / expected,
+                "did you use both wheels' creep forces? F_1 = 2 f_11 and F_3 = 2 f_33.",
+            )
         )
-    with_inertia = _optional(
-        lambda: critical_speed(yaw_spring_wheelset(p, float(k_psi), yaw_inertia=None), (1.0, 300.0))
-    )
+    with_inertia = _optional(lambda: _yaw_spring_with_inertia(p, k_psi))
     if with_inertia is not None and with_inertia.found:
         mistakes.append(
             (
+                "yaw_inertia",
                 with_inertia.speed_kmh / expected,
                 "that is the model with the wheelset's full yaw inertia; the closed form neglects "
                 "it — set I_wz to a tiny value (`yaw_spring_wheelset(..., yaw_inertia=1e-4)`).",
             )
         )
     hint = _known_mistake(value, expected, mistakes)
+    if hint:
+        return _wrong(name, hint[1], *hint[0])
     return _wrong(
         name,
-        hint
-        or f"your value is {_direction(value, expected)}. Write the two equations with "
+        f"your value is {_direction(value, expected)}. Write the two equations with "
         "I_wz → 0, form the cubic in s and apply the Routh–Hurwitz condition.",
+        "general",
     )
 
 
-@_graded("Exercise 7b (Routh–Hurwitz bound on the yaw stiffness)")
+@_graded(
+    "Exercise 7b (Routh–Hurwitz bound on the yaw stiffness)",
+    "yaw_stiffness_bound",
+    _FORM_HINTS + ("not_positive", "one_wheel", "twice", "no_sqrt", "kilo", "general"),
+)
 def check_yaw_spring_bound(answer: Any, *, params: Parameters | None = None) -> CheckResult:
     """Exercise 7b: the yaw stiffness k_ψ (N·m/rad) at and above which the
     wheelset of exercise 7a never hunts (its V_c → ∞).
@@ -748,28 +946,44 @@ def check_yaw_spring_bound(answer: Any, *, params: Parameters | None = None) -> 
     """
     name = "Exercise 7b (Routh–Hurwitz bound on the yaw stiffness)"
     p = _params(params)
+    value = _as_number(answer, "N·m/rad", "yaw_stiffness_bound")
+    if value <= 0:
+        return _wrong(name, "a stiffness is positive.", "not_positive")
     expected = yaw_spring_bound(p)
-    value = _as_number(answer, "N·m/rad")
     if abs(value / expected - 1) <= 0.01:
         return _right(name, "Above this stiffness the creep forces cannot feed the oscillation at any speed.")
-    if value <= 0:
-        return _wrong(name, "a stiffness is positive.")
     hint = _known_mistake(
         value,
         expected,
         (
-            (0.5, "your value is about a factor 2 too low — did you use both wheels' creep forces (F_3 = 2 f_33)?"),
-            (2.0, "your value is about a factor 2 too high — F_3 is the sum over the two wheels, 2 f_33, once."),
-            (expected, "did you forget the square root? k_ψ² is compared with F_3² a³ λ / r_0."),
-            (1 / 1e3, "check the units: N·m/rad, not kN·m/rad."),
+            (
+                "one_wheel",
+                yaw_spring_bound(_one_wheel(p)) / expected,
+                "your value is about a factor 2 too low — did you use both wheels' creep forces (F_3 = 2 f_33)?",
+            ),
+            (
+                "twice",
+                2.0,
+                "your value is about a factor 2 too high — F_3 is the sum over the two wheels, 2 f_33, once.",
+            ),
+            ("no_sqrt", expected, "did you forget the square root? k_ψ² is compared with F_3² a³ λ / r_0."),
+            ("kilo", 1 / 1e3, "check the units: N·m/rad, not kN·m/rad."),
         ),
     )
+    if hint:
+        return _wrong(name, hint[1], *hint[0])
     return _wrong(
-        name, hint or f"your value is {_direction(value, expected)}. Find where the denominator of V_c² changes sign."
+        name,
+        f"your value is {_direction(value, expected)}. Find where the denominator of V_c² changes sign.",
+        "general",
     )
 
 
-@_graded("Exercise 8 (conicity of the highest critical speed)")
+@_graded(
+    "Exercise 8 (conicity of the highest critical speed)",
+    "best_conicity",
+    _FORM_HINTS + ("percentage", "off_grid", "not_highest", "low_conicity"),
+)
 def check_best_conicity(
     answer: Any,
     *,
@@ -784,21 +998,27 @@ def check_best_conicity(
     -----
     Expected: the grid point of the largest railstab critical speed.  Any
     grid point within 0.2 km/h of the largest (two speeds' tolerances) is
-    accepted as a tie; answers must be on the grid (to 1e-6).
+    accepted as a tie; answers must be on the grid (to 1e-6).  The answer is
+    placed on the grid before any critical speed is computed.
     """
     name = "Exercise 8 (conicity of the highest critical speed)"
+    n = _n_cars(n_cars)
     p = _params(params)
     grid = [float(c) for c in conicities]
-    speeds = [_found_kmh(_trainset_critical(p.replace(lam=c), n_cars), name) for c in grid]
-    best = max(speeds)
-    value = _as_number(answer, "")
+    if not grid or not all(math.isfinite(c) and c > 0 for c in grid):
+        raise ValueError(f"conicities = {conicities!r} is not allowed: one or more conicities > 0 are needed")
+    value = _as_number(answer, "", "best_conicity")
     if value >= 1.0:
-        return _wrong(name, "conicity is a dimensionless ratio well below 1 (a few hundredths), not a percentage.")
+        return _wrong(
+            name, "conicity is a dimensionless ratio well below 1 (a few hundredths), not a percentage.", "percentage"
+        )
     on_grid = [i for i, c in enumerate(grid) if abs(value - c) <= 1e-6]
     if not on_grid:
         listed = ", ".join(f"{c:g}" for c in grid)
-        return _wrong(name, f"choose one of the conicities of the grid: {listed}.")
+        return _wrong(name, f"choose one of the conicities of the grid: {listed}.", "off_grid")
     i = on_grid[0]
+    speeds = [_found_kmh(_trainset_critical(p.replace(lam=c), n), name) for c in grid]
+    best = max(speeds)
     if speeds[i] >= best - 0.2:
         lowest_is_best = speeds[int(np.argmin(grid))] >= best - 0.2
         return _right(
@@ -808,10 +1028,13 @@ def check_best_conicity(
             else "Unlike a conventional truck, the lowest conicity is not the most stable here (Section 5.5).",
         )
     i_best = int(np.argmax(speeds))
-    where = "at a higher conicity" if i_best > i else "at a lower conicity"
-    extra = (
-        " Unlike a conventional truck, low conicity does not help this consist (Section 5.5)."
-        if i == int(np.argmin(grid))
-        else ""
-    )
-    return _wrong(name, f"not the highest: the maximum lies {where}.{extra}")
+    where = "at a higher conicity" if grid[i_best] > grid[i] else "at a lower conicity"
+    if i == int(np.argmin(grid)):
+        return _wrong(
+            name,
+            f"not the highest: the maximum lies {where}. Unlike a conventional truck, low conicity "
+            "does not help this consist (Section 5.5).",
+            "not_highest",
+            "low_conicity",
+        )
+    return _wrong(name, f"not the highest: the maximum lies {where}.", "not_highest")
