@@ -198,10 +198,11 @@ def _wheel_outline(p: Parameters, side: int, lam_drawn: float) -> np.ndarray:
     return pts
 
 
-def _rotate(pts: np.ndarray, angle: float, centre: tuple[float, float]) -> np.ndarray:
-    c, s = math.cos(angle), math.sin(angle)
-    R = np.array([[c, -s], [s, c]])
-    return np.asarray(pts, float) @ R.T + np.asarray(centre, float)
+def _roll(pts: np.ndarray, angle: float, centre: tuple[float, float]) -> np.ndarray:
+    """Wheelset coordinates (s, z) to the drawing: rolled by the small angle ``angle`` as the
+    linear model rolls a body (a point s to the left rises by angle·s), then moved to ``centre``."""
+    pts = np.asarray(pts, float)
+    return np.column_stack([pts[:, 0], pts[:, 1] + angle * pts[:, 0]]) + np.asarray(centre, float)
 
 
 def _rail(ax: Axes, y_rail: float, gid: str) -> None:
@@ -291,8 +292,10 @@ def draw_wheelset(params: Parameters, y: float = 0.0, ax: Axes | None = None) ->
     phi_w = p.Gamma * y / p.a
     r_left, r_right = p.r_0 + p.lam * y, p.r_0 - p.lam * y
     delta_left, delta_right = p.delta_0 + p.Delta * y / p.a, p.delta_0 - p.Delta * y / p.a
-    centre = (y_drawn, p.r_0)
     phi_drawn = roll_scale * phi_w
+    # the axle centre: the coned wheelset rises by φ·y as it shifts (the source of the gravitational
+    # stiffness); with Γ = λ this keeps both drawn wheels on their rails exactly
+    centre = (y_drawn, p.r_0 + phi_drawn * y_drawn)
 
     # sleeper, rails, track centre line
     foot = -0.15
@@ -306,18 +309,18 @@ def draw_wheelset(params: Parameters, y: float = 0.0, ax: Axes | None = None) ->
     # the wheelset: axle and two coned wheels, shifted and rolled as a rigid body
     axle_half, axle_r = p.a + 0.16, 0.065
     axle = np.array([[-axle_half, -axle_r], [axle_half, -axle_r], [axle_half, axle_r], [-axle_half, axle_r]])
-    ax.add_patch(Polygon(_rotate(axle, phi_drawn, centre), closed=True, fc="0.75", ec=_C_WHEEL, lw=1.0,
+    ax.add_patch(Polygon(_roll(axle, phi_drawn, centre), closed=True, fc="0.75", ec=_C_WHEEL, lw=1.0,
                          gid="axle", zorder=3))
     for side, name in ((1, "left"), (-1, "right")):
-        outline = _rotate(_wheel_outline(p, side, lam_drawn), phi_drawn, centre)
+        outline = _roll(_wheel_outline(p, side, lam_drawn), phi_drawn, centre)
         ax.add_patch(Polygon(outline, closed=True, fc="#d9d9d9", ec=_C_WHEEL, lw=1.2, gid=f"wheel-{name}",
                              zorder=4, alpha=0.95))
     # axle centre line (rolled) and its horizontal reference
-    ends = _rotate(np.array([[-axle_half - 0.12, 0.0], [axle_half + 0.12, 0.0]]), phi_drawn, centre)
+    ends = _roll(np.array([[-axle_half - 0.12, 0.0], [axle_half + 0.12, 0.0]]), phi_drawn, centre)
     ax.plot(ends[:, 0], ends[:, 1], ls="-.", color="k", lw=0.9, zorder=6, gid="axle-centre-line")
     ax.plot([y_drawn, y_drawn], [foot - 0.07, 2 * p.r_0 + 0.12], ls="-.", color=_C_WHEEL, lw=0.9, zorder=6,
             gid="wheelset-centre-line")
-    ax.plot([centre[0] - 0.05, centre[0] + 0.05], [p.r_0, p.r_0], color="k", lw=1.0, zorder=6)
+    ax.plot([centre[0] - 0.05, centre[0] + 0.05], [centre[1], centre[1]], color="k", lw=1.0, zorder=6)
 
     # contact points, contact planes (drawn angles: angle_scale δ_0 + roll_scale (±Δy/a)), radii
     for side, name, r, delta in ((1, "left", r_left, delta_left), (-1, "right", r_right, delta_right)):
@@ -328,7 +331,7 @@ def draw_wheelset(params: Parameters, y: float = 0.0, ax: Axes | None = None) ->
         seg = np.array([[yc, 0.0] - 0.09 * t, [yc, 0.0] + 0.09 * t])
         ax.plot(seg[:, 0], seg[:, 1], color="crimson", lw=1.4, zorder=8, gid=f"contact-plane-{name}")
         # rolling radius: from the contact point up to the (rolled) axle centre line
-        top = _rotate(np.array([[yc - y_drawn, 0.0]]), phi_drawn, (y_drawn, p.r_0))[0]
+        top = _roll(np.array([[yc - y_drawn, 0.0]]), phi_drawn, centre)[0]
         ax.annotate("", xy=(yc, top[1]), xytext=(yc, 0.0), gid=f"radius-{name}-line", zorder=9,
                     arrowprops=dict(arrowstyle="<|-|>", color="crimson", lw=1.1, shrinkA=0, shrinkB=0,
                                     mutation_scale=9))
@@ -360,8 +363,8 @@ def draw_wheelset(params: Parameters, y: float = 0.0, ax: Axes | None = None) ->
 
     # roll of the wheelset: the angle between the axle centre line and the horizontal
     x_arc = axle_half + 0.12
-    ax.plot([centre[0] + 0.3, centre[0] + x_arc], [p.r_0, p.r_0], ls=":", color="k", lw=0.9)
-    _label(ax, centre[0] + x_arc + 0.03, p.r_0,
+    ax.plot([centre[0] + 0.3, centre[0] + x_arc], [centre[1], centre[1]], ls=":", color="k", lw=0.9)
+    _label(ax, centre[0] + x_arc + 0.03, centre[1],
            f"roll $\\varphi_w = \\Gamma y/a$\n= {_minus(f'{phi_w:.3g}')} rad", gid="roll", ha="left", va="center",
            fontsize=8.5)
     # nominal rolling radius: rail crown level to the axle centre, between the wheels
