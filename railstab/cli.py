@@ -35,6 +35,8 @@ import warnings
 from collections.abc import Iterable, Sequence
 from typing import Any, TextIO
 
+import numpy as np
+
 from . import __version__
 from . import models as _models
 from .analysis import DEFAULT_SCAN_STEP, METHODS, critical_speed, modes, ms
@@ -419,6 +421,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     except InputError as exc:
         _say("error", str(exc))
+        return 2
+    except np.linalg.LinAlgError as exc:
+        # numpy's "Singular matrix" names no input: the inputs that give it are parameter
+        # values whose sizes differ by some 16 orders of magnitude or more (heights of 1e20 m
+        # beside masses of tonnes make M singular in double precision)
+        _say(
+            "error",
+            f"the model's matrices are singular in double precision for these parameters ({exc}); "
+            "values many orders of magnitude outside their plausible ranges (`railstab params`) do this",
+        )
         return 2
     except MemoryError:
         _say("error", "not enough memory for this request; ask for fewer cars or a narrower --range")
