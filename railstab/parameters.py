@@ -146,16 +146,16 @@ def _checked_number(name: str, value: Any, meta: Mapping[str, Any]) -> float:
     rule = meta["rule"]
     if not math.isfinite(value):
         raise ParameterError(f"parameter {name!r} = {value!r} is not finite; a finite number is allowed")
-    if abs(value) > MAX_MAGNITUDE:
-        raise ParameterError(
-            f"parameter {name!r} = {value!r} is not allowed: its magnitude must be <= {MAX_MAGNITUDE:g} ({unit}); "
-            f"plausible: {meta['plausible'].text()} {unit}"
-        )
     if rule == POSITIVE and value < MIN_POSITIVE:
         what = "> 0" if value <= 0.0 else f">= {MIN_POSITIVE:g}, the model divides by it"
         raise ParameterError(f"parameter {name!r} = {value!r} is not allowed: it must be {what} ({unit})")
     if rule == NONNEGATIVE and value < 0.0:
         raise ParameterError(f"parameter {name!r} = {value!r} is not allowed: it must be >= 0 ({unit})")
+    if abs(value) > MAX_MAGNITUDE:
+        raise ParameterError(
+            f"parameter {name!r} = {value!r} is not allowed: its magnitude must be <= {MAX_MAGNITUDE:g} ({unit}); "
+            f"plausible: {meta['plausible'].text()} {unit}"
+        )
     return value
 
 

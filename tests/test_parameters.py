@@ -81,3 +81,104 @@ def test_bad_toml_files(tmp_path, text, words):
     for w in words:
         assert w in str(info.value)
     assert "bad.toml" in str(info.value)
+
+
+# --- issue 16: refused where meaningless, warned where implausible -------------------------------
+
+import warnings  # noqa: E402
+
+from railstab.errors import InputError, ParameterError, ParameterWarning  # noqa: E402
+from railstab.parameters import MAX_MAGNITUDE, MIN_POSITIVE, parameter_info, plausible_range  # noqa: E402
+
+
+def test_errors_are_input_errors_and_value_errors(base):
+    with pytest.raises(ParameterError) as info:
+        base.replace(m_w=-1.0)
+    assert isinstance(info.value, InputError) and isinstance(info.value, ValueError)
+
+
+@pytest.mark.parametrize(
+    "changes, words",
+    [
+        ({"a": 1e160}, ["'a'", "1e+160", "<= 1e+20"]),
+        ({"k_sy": -1e300}, ["'k_sy'", ">= 0"]),
+        ({"m_c": 1e-300}, ["'m_c'", ">= 1e-20", "divides"]),
+        ({"m_c": 5e-324}, ["'m_c'"]),
+        ({"h_f": 10**400}, ["'h_f'", "integer of 401 digits"]),
+        ({"lam": [0.1]}, ["'lam'", "not a number"]),
+        ({"lam": True}, ["'lam'", "not a number"]),
+        ({"lam": "x" * 1000}, ["'lam'", "not a number"]),
+    ],
+)
+def test_meaningless_values_are_refused(base, changes, words):
+    with pytest.raises(ParameterError) as info:
+        base.replace(**changes)
+    text = str(info.value)
+    for w in words:
+        assert w in text
+    assert len(text) < 300
+
+
+def test_limits_themselves_are_allowed(base):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterWarning)
+        assert base.replace(k_py=MAX_MAGNITUDE).k_py == MAX_MAGNITUDE
+        assert base.replace(m_j=MIN_POSITIVE).m_j == MIN_POSITIVE
+        assert base.replace(h_f=-MAX_MAGNITUDE).h_f == -MAX_MAGNITUDE
+        assert base.replace(h_f=10**20).h_f == 1e20
+
+
+def test_baseline_is_plausible():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ParameterWarning)
+        rs.baseline()
+        for row in parameter_info():
+            assert row["value"] in plausible_range(row["name"]), row["name"]
+
+
+@pytest.mark.parametrize(
+    "name, value, text",
+    [
+        ("lam", 10.0, "0 to 0.5"),
+        ("Delta", 0.6, "0 to 0.5"),
+        ("Gamma", 0.6, "0 to 0.5"),
+        ("r_0", 1e3, "0.1 to 2 m"),
+        ("r_0", 0.05, "0.1 to 2 m"),
+        ("m_t", 1e-4, "0.001 to 1e+06 kg"),
+        ("k_py", 1e16, "0 to 1e+09 N/m"),
+        ("a", 3.0, "0.2 to 1 m"),
+    ],
+)
+def test_implausible_values_warn_with_name_value_and_range(base, name, value, text):
+    with pytest.warns(ParameterWarning) as caught:
+        changed = base.replace(**{name: value})
+    assert getattr(changed, name) == value
+    message = str(caught[0].message)
+    assert f"'{name}' = {value!r}" in message and text in message
+
+
+def test_zero_is_plausible_where_it_leaves_something_out(base):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ParameterWarning)
+        base.replace(k_sy=0.0, C_sy=0.0, m_j=0.0, I_wx=0.0, I_wy=0.0, lam=0.0, k_cx=0.0)
+    with pytest.warns(ParameterWarning, match="'m_j' = 1e-06"):
+        base.replace(m_j=1e-6)
+
+
+def test_every_parameter_has_a_plausible_range_that_holds_the_baseline():
+    for f in dataclasses.fields(Parameters):
+        rng = f.metadata["plausible"]
+        assert rng.low <= rng.high and rng.why, f.name
+
+
+def test_parameter_file_errors_are_parameter_errors(tmp_path):
+    path = tmp_path / "p.toml"
+    path.write_text("lam = \n")
+    with pytest.raises(ParameterError, match="not valid TOML"):
+        rs.load_toml(path)
+    path.write_text("lam = " + "[" * 100000 + "]" * 100000 + "\n")
+    with pytest.raises(ParameterError, match="nested too deeply"):
+        rs.load_toml(path)
+    path.write_text("[parameters]\nlam = {a = {b = 1}}\n")
+    with pytest.raises(ParameterError, match="'lam' is a table"):
+        rs.load_toml(path)
