@@ -347,3 +347,12 @@ def test_the_three_functions_are_exported_by_railstab_plotting():
     assert rp.draw_wheelset is dg.draw_wheelset
     assert rp.draw_truck is dg.draw_truck
     assert rp.draw_trainset is dg.draw_trainset
+
+
+def test_a_long_trainset_names_every_kth_body_and_the_last(base):
+    n = 60  # above 25 cars: every ⌈n/20⌉ = 3rd truck, joint and car, and the last ones
+    ax = dg.draw_trainset(base, n)
+    labels = {t.get_text() for t in ax.texts if str(t.get_gid()).startswith("label-")}
+    assert {"t1", "t4", "t61", "j1", "j58", "j61", "c1", "c58", "c60"} <= labels
+    assert not {"t2", "j3", "c2"} & labels
+    assert len(_gids(ax, r"truck-\d+")) == n + 1  # every body is still drawn

@@ -754,7 +754,9 @@ def draw_trainset(params: Parameters, n_cars: int, ax: Axes | None = None) -> Ax
     The longitudinal axis is to scale: joint to joint ``S_f + S_r``, the
     car's cg ``S_f`` behind its front joint, the wheelsets ``d_f`` ahead of
     and ``d_r`` behind the truck centre.  Heights are schematic (the lateral
-    model has no car height), so the vertical axis carries no scale.
+    model has no car height), so the vertical axis carries no scale.  Up
+    to 25 cars every truck, joint and car is named; above, every k-th and
+    the last ones, k = ⌈n/20⌉.
 
     Parameters
     ----------
@@ -789,6 +791,11 @@ def draw_trainset(params: Parameters, n_cars: int, ax: Axes | None = None) -> Ax
     length = p.S_f + p.S_r
     gap = min(0.8, 0.06 * length)  # drawn gap between two car ends at a joint (m along x)
     fs = 9 if n <= 6 else 8 if n <= 12 else 6.5
+    # above 25 cars, every stride-th truck, joint and car is named (and the last ones), so names stay legible
+    stride = 1 if n <= 25 else math.ceil(n / 20)
+
+    def named(i: int, count: int) -> bool:
+        return (i - 1) % stride == 0 or i == count
 
     # schematic heights
     z_wheel, z_frame0, z_frame1 = 0.45, 0.35, 0.9
@@ -803,22 +810,25 @@ def draw_trainset(params: Parameters, n_cars: int, ax: Axes | None = None) -> Ax
             ax.plot([xw], [z_wheel], "o", ms=5 if n <= 6 else 3.5, mfc="0.85", mec=_C_WHEEL, zorder=4,
                     gid=f"truck-{i}-wheelset-{k}")
         ax.plot([t.x], [z_frame1], "|", ms=6, color=_C_FRAME, zorder=4, gid=f"truck-{i}")
-        _label(ax, t.x, -0.35, t.name, gid=f"label-{t.name}", ha="center", va="top", color="#1f6f1f",
-               fontsize=fs, fontweight="bold")
+        if named(i, n + 1):
+            _label(ax, t.x, -0.35, t.name, gid=f"label-{t.name}", ha="center", va="top", color="#1f6f1f",
+                   fontsize=fs, fontweight="bold")
     for c in layout.cars:
         k = int(layout.cars.index(c)) + 1
         ax.add_patch(Rectangle((c.x_rear + gap / 2, z_car0), c.x_front - c.x_rear - gap, z_car1 - z_car0,
                                fc=_C_CAR, ec="#35557a", lw=1.0, zorder=2, gid=f"car-{k}"))
         ax.plot([c.x_cg], [(z_car0 + z_car1) / 2 - 0.55], marker="+", ms=6, color="#35557a", zorder=5,
                 gid=f"car-{k}-cg")
-        _label(ax, (c.x_front + c.x_rear) / 2, (z_car0 + z_car1) / 2 + 0.25, c.name, gid=f"label-{c.name}",
-               ha="center", va="center", color="#1a3553", fontsize=fs + 1, fontweight="bold")
+        if named(k, n):
+            _label(ax, (c.x_front + c.x_rear) / 2, (z_car0 + z_car1) / 2 + 0.25, c.name, gid=f"label-{c.name}",
+                   ha="center", va="center", color="#1a3553", fontsize=fs + 1, fontweight="bold")
     for i, (name, xj) in enumerate(layout.joints, start=1):
         ax.plot([xj], [z_joint], "o", ms=6 if n <= 6 else 4.5, mfc="white" if i in (1, n + 1) else "k",
                 mec="k", zorder=6, gid=f"joint-{i}")
         ax.plot([xj, xj], [z_frame1, z_joint], color="0.3", lw=1.0, zorder=5)
-        _label(ax, xj, z_car1 + 0.25, name, gid=f"label-{name}", ha="center", va="bottom", color="k",
-               fontsize=fs)
+        if named(i, n + 1):
+            _label(ax, xj, z_car1 + 0.25, name, gid=f"label-{name}", ha="center", va="bottom", color="k",
+                   fontsize=fs)
 
     # car length (joint to joint) and S_f on the first car; the direction of travel
     c1 = layout.cars[0]
@@ -833,9 +843,10 @@ def draw_trainset(params: Parameters, n_cars: int, ax: Axes | None = None) -> Ax
                 gid="travel-arrow", arrowprops=dict(arrowstyle="-|>", color="k", lw=1.5, mutation_scale=12))
     _label(ax, x_lead + 0.09 * span, z_dim + 0.2, "direction\nof travel", ha="right", va="top", fontsize=fs)
 
+    cars = f"cars c1–c{n}" if n > 1 else "car c1"
     ax.set_title(
         f"Articulated trainset, {n} car{'s' if n > 1 else ''} on {n + 1} trucks (side view, heights schematic):"
-        f" trucks t1–t{n + 1}, joints j1–j{n + 1} (○ end points), cars c1–c{n}\n"
+        f" trucks t1–t{n + 1}, joints j1–j{n + 1} (○ end points), {cars}\n"
         f"car $S_f + S_r$ = {_fmt(length)} m joint to joint, cg $S_f$ = {_fmt(p.S_f)} m behind its front joint;"
         f" truck wheelbase $d_f + d_r$ = {_fmt(p.d_f + p.d_r)} m",
         fontsize=9,
