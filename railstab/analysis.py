@@ -12,13 +12,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import scipy.linalg
 from scipy.optimize import linear_sum_assignment
 
+from .errors import InputError, LimitError
+from .finding import Finding
 from .models import LateralModel, check_speed
 from .parameters import Parameters, baseline
 from .results import (
@@ -32,6 +33,7 @@ from .results import (
     ms,
     provenance_of,
 )
+from .sparse_eigen import QuadraticPencil, SparseSearchFailed, default_band_hz, refine_root, sparse_critical_search
 from .threads import single_blas_thread
 
 __all__ = [
@@ -158,9 +160,9 @@ def _check_range(speed_range: Iterable[float]) -> tuple[float, float]:
     try:
         lo, hi = (float(v) for v in speed_range)
     except (TypeError, ValueError):
-        raise ValueError(f"speed_range = {speed_range!r} is not a pair (low, high) of speeds in m/s") from None
+        raise InputError(f"speed_range = {speed_range!r} is not a pair (low, high) of speeds in m/s") from None
     if not (np.isfinite(lo) and np.isfinite(hi)) or lo <= 0 or hi <= lo:
-        raise ValueError(
+        raise InputError(
             f"speed_range = ({lo!r}, {hi!r}) m/s is not allowed: it must satisfy 0 < low < high, both finite"
         )
     return lo, hi
@@ -174,6 +176,15 @@ def _check_range(speed_range: Iterable[float]) -> tuple[float, float]:
 #: hunting roots, see railstab.sparse_eigen).
 SPARSE_THRESHOLD_DOF = 300
 METHODS = ("auto", "dense", "sparse")
+#: The smallest ``tolerance`` of :func:`critical_speed`, relative to the top
+#: of the speed range: a bracket narrower than this is below what the
+#: eigenvalues' rounding errors let a crossing be told apart.
+MIN_RELATIVE_TOLERANCE = 1e-7
+#: The most coarse-grid points :func:`critical_speed` will place.
+MAX_GRID_POINTS = 10_000
+#: The highest frequency a sparse band may reach (Hz): above every lateral
+#: mode of the models (wheelset kinematic frequency at 1000 km/h: 12 Hz).
+MAX_BAND_HZ = 100.0
 
 
 @single_blas_thread()
@@ -265,40 +276,63 @@ def critical_speed(
         :data:`railstab.sparse_eigen.DEFAULT_BAND_HZ`).
     """
     lo, hi = _check_range(speed_range)
-    tolerance = float(tolerance)
-    if not tolerance > 0:
-        raise ValueError(f"tolerance = {tolerance!r} m/s is not allowed: it must be > 0")
+    tolerance = _finite("tolerance", tolerance)
+    if not tolerance >= MIN_RELATIVE_TOLERANCE * hi:
+        raise InputError(
+            f"tolerance = {tolerance!r} m/s is not allowed: it must be at least {MIN_RELATIVE_TOLERANCE:g} times "
+            f"the top of the speed range ({MIN_RELATIVE_TOLERANCE * hi:.3g} m/s), the resolution that double "
+            "precision gives a crossing"
+        )
     if method not in METHODS:
-        raise ValueError(f"method = {method!r} is not known; allowed: {', '.join(METHODS)}")
-    step = float(scan_step)
+        raise InputError(f"method = {method!r} is not known; allowed: {', '.join(METHODS)}")
+    step = _finite("scan_step", scan_step)
     if not step > 0:
-        raise ValueError(f"scan_step = {scan_step!r} m/s is not allowed: it must be > 0")
+        raise InputError(f"scan_step = {scan_step!r} m/s is not allowed: it must be > 0")
+    if (hi - lo) / step > MAX_GRID_POINTS:
+        raise LimitError(
+            f"scan_step = {step:.6g} m/s over {lo:.6g}-{hi:.6g} m/s gives more than MAX_GRID_POINTS = "
+            f"{MAX_GRID_POINTS} grid points; use a larger scan_step or a narrower speed_range"
+        )
+    band = _check_band(band_hz)
     if method == "auto":
         method = "sparse" if model.n_dof > SPARSE_THRESHOLD_DOF else "dense"
     if method == "sparse":
-        from .sparse_eigen import DEFAULT_BAND_HZ, sparse_critical_search
-
-        band = DEFAULT_BAND_HZ if band_hz is None else tuple(float(f) for f in band_hz)
-        found = sparse_critical_search(model, lo, hi, tolerance, band)
+        try:
+            found = sparse_critical_search(model, lo, hi, tolerance, band or default_band_hz(model, hi), step)
+        except SparseSearchFailed as failure:
+            # the dense method sees every root: slower, never a doubtful answer
+            found = _DenseSearch(model, lo, hi, tolerance, step).run()
+            found.warnings.insert(0, f"the sparse search {failure}; the dense method was used instead")
     else:
         found = _DenseSearch(model, lo, hi, tolerance, step).run()
     return _result_from(model, found, (lo, hi), tolerance)
 
 
-@dataclass
-class _Found:
-    """What a search found: the outcome, the verified bracket and the root
-    to report (value, displacement vector, speed)."""
+def _finite(name: str, value: Any) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"{name} = {value!r} is not a number") from None
+    if not math.isfinite(x):
+        raise InputError(f"{name} = {value!r} is not allowed: it must be finite")
+    return x
 
-    outcome: str
-    method: str
-    speed: float | None
-    bracket: tuple[float, float] | None
-    root_speed: float
-    value: complex
-    shape: np.ndarray
-    counts: dict
-    warnings: list
+
+def _check_band(band_hz: Any) -> tuple[float, float] | None:
+    """``band_hz`` as a pair ``0 <= low < high <= MAX_BAND_HZ`` (Hz), or None."""
+    if band_hz is None:
+        return None
+    try:
+        f_lo, f_hi = band_hz
+    except (TypeError, ValueError):
+        raise InputError(f"band_hz = {band_hz!r} is not a pair (low, high) of frequencies in Hz") from None
+    f_lo, f_hi = _finite("band_hz[0]", f_lo), _finite("band_hz[1]", f_hi)
+    if not 0.0 <= f_lo < f_hi <= MAX_BAND_HZ:
+        raise InputError(
+            f"band_hz = ({f_lo:g}, {f_hi:g}) Hz is not allowed: it must satisfy 0 <= low < high <= "
+            f"MAX_BAND_HZ = {MAX_BAND_HZ:g} Hz"
+        )
+    return f_lo, f_hi
 
 
 class _Spectrum:
@@ -352,8 +386,6 @@ class _DenseSearch:
     MAX_EXTRA = 8  # grid splits allowed by the window guard
 
     def __init__(self, model: LateralModel, lo: float, hi: float, tol: float, step: float) -> None:
-        from .sparse_eigen import QuadraticPencil
-
         self.model, self.lo, self.hi, self.tol = model, lo, hi, tol
         self.grid = np.linspace(lo, hi, max(2, int(math.ceil((hi - lo) / step - 1e-9))) + 1)
         self.pencil = QuadraticPencil.from_model(model, sparse=False)
@@ -381,13 +413,11 @@ class _DenseSearch:
         return _Spectrum(self.model, v, vectors=False).sigma
 
     def refine(self, v: float, guess: complex, right, left):
-        from .sparse_eigen import refine_root
-
         self.counts["partial"] += 1
         return refine_root(self.pencil, v, guess, right, left)
 
     # --- the search --------------------------------------------------------
-    def run(self) -> _Found:
+    def run(self) -> Finding:
         a = self.full(self.lo)
         if a.sigma >= 0.0:
             return self._report_spectrum("unstable_at_lower_end", a)
@@ -409,13 +439,15 @@ class _DenseSearch:
                 continue
             a = b
             queue.pop(0)
+            # spectra below the bracket are never looked at again: a wide range must not keep them all
+            self.cache = {v: spec for v, spec in self.cache.items() if v >= a.speed}
         if extra >= self.MAX_EXTRA:
             self.warnings.append(
                 "the window guard reached its limit of grid splits; a narrow unstable window may be unresolved"
             )
         return self._report_spectrum("stable", a)
 
-    def _crossing(self, a: _Spectrum, b: _Spectrum) -> _Found | None:
+    def _crossing(self, a: _Spectrum, b: _Spectrum) -> Finding | None:
         """Refine the crossing in ``[a, b]`` (σ(a) < 0 <= σ(b)) and verify it."""
         for _ in range(6):
             got = self._newton(a, b)
@@ -481,7 +513,7 @@ class _DenseSearch:
             return None
         return v_s, v_u, root_u, crossing
 
-    def _bisect(self, lo: float, hi: float) -> _Found:
+    def _bisect(self, lo: float, hi: float) -> Finding:
         """Fallback: bisection on σ to a verified bracket of width <= tol."""
         self.warnings.append("Newton on the critical root did not converge; bisection on σ was used")
         while hi - lo > self.tol:
@@ -495,7 +527,7 @@ class _DenseSearch:
         found.speed, found.bracket = lo, (lo, hi)
         return found
 
-    def _report_spectrum(self, outcome: str, s: _Spectrum) -> _Found:
+    def _report_spectrum(self, outcome: str, s: _Spectrum) -> Finding:
         j = s.top()
         error = s.error(j)
         if error is not None and outcome != "critical" and error >= abs(s.values[j].real):
@@ -504,16 +536,16 @@ class _DenseSearch:
                 f"{kmh(s.speed):.1f} km/h) is within its rounding-error estimate ({error:.1e} 1/s): "
                 f"the outcome {outcome!r} cannot be trusted"
             )
-        return _Found(outcome, "dense", None, None, s.speed, complex(s.values[j]), s.right[:, j],
+        return Finding(outcome, "dense", None, None, s.speed, complex(s.values[j]), s.right[:, j],
                       self._counts(), self.warnings)
 
-    def _report_root(self, outcome: str, v: float, bracket, root) -> _Found:
+    def _report_root(self, outcome: str, v: float, bracket, root) -> Finding:
         if not root.reliable:
             self.warnings.append(
                 f"the critical root is ill-conditioned (condition {root.condition:.1e}, estimated error "
                 f"{root.error:.1e} 1/s); use method='sparse', which computes it in a weighted basis"
             )
-        return _Found(outcome, "dense", v, bracket, root.speed, root.value, root.displacement(self.pencil),
+        return Finding(outcome, "dense", v, bracket, root.speed, root.value, root.displacement(self.pencil),
                       self._counts(), self.warnings)
 
     def _counts(self) -> dict:
@@ -726,7 +758,7 @@ def _suspicious(
 
 
 def _result_from(
-    model: LateralModel, f: _Found, speed_range: tuple[float, float], tolerance: float
+    model: LateralModel, f: Finding, speed_range: tuple[float, float], tolerance: float
 ) -> CriticalSpeedResult:
     shape, _ = _normalise_shape(np.asarray(f.shape, dtype=complex))
     freq, zeta = frequency_damping(np.array([f.value]))

@@ -27,22 +27,52 @@ from .parameters import Parameters
 __all__ = ["Body", "Assembly", "SystemParts"]
 
 
-@dataclass(frozen=True)
 class Body:
     """Linear kinematic map of a rigid body: ``y``, ``yaw`` and ``roll`` rows.
 
     Each row has one entry per generalised coordinate.  A body held fixed
-    (the ground, or a carbody held still) has all-zero rows.
+    (the ground, or a carbody held still) has all-zero rows.  The rows are
+    kept compressed (a body touches a handful of coordinates), so the bodies
+    of a consist take memory linear in its length; ``y``, ``yaw`` and
+    ``roll`` give them as dense arrays.
     """
 
-    name: str
-    y: np.ndarray
-    yaw: np.ndarray
-    roll: np.ndarray
+    __slots__ = ("name", "n_dof", "_rows")
+
+    def __init__(self, name: str, y: np.ndarray, yaw: np.ndarray, roll: np.ndarray) -> None:
+        self.name = name
+        rows = tuple(np.asarray(r, dtype=float) for r in (y, yaw, roll))
+        self.n_dof = rows[0].size
+        self._rows = tuple((np.flatnonzero(r), r[np.flatnonzero(r)]) for r in rows)
+
+    def _dense(self, k: int) -> np.ndarray:
+        idx, val = self._rows[k]
+        out = np.zeros(self.n_dof)
+        out[idx] = val
+        return out
+
+    @property
+    def y(self) -> np.ndarray:
+        return self._dense(0)
+
+    @property
+    def yaw(self) -> np.ndarray:
+        return self._dense(1)
+
+    @property
+    def roll(self) -> np.ndarray:
+        return self._dense(2)
+
+    def motion(self, q: np.ndarray) -> tuple[float, float, float]:
+        """Lateral displacement, yaw and roll of the cg for coordinates ``q``."""
+        return tuple(val @ q[idx] for idx, val in self._rows)  # type: ignore[return-value]
 
     def lateral_at(self, x: float = 0.0, h: float = 0.0) -> np.ndarray:
         """Lateral displacement of the point ``x`` ahead of and ``h`` above the cg."""
         return self.y + x * self.yaw - h * self.roll
+
+    def __repr__(self) -> str:
+        return f"Body({self.name!r}, n_dof={self.n_dof})"
 
     @staticmethod
     def fixed(name: str, n_dof: int) -> Body:

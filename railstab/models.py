@@ -26,6 +26,7 @@ from functools import cached_property
 import numpy as np
 
 from .elements import Assembly, Body, SystemParts
+from .errors import InputError, LimitError
 from .neutral import NeutralRoots, neutral_roots
 from .parameters import Parameters, baseline
 
@@ -38,7 +39,13 @@ __all__ = [
     "build_model",
     "lateral_groups",
     "MODEL_NAMES",
+    "MAX_CARS",
 ]
+
+#: The longest consist a model may have (cars).  The sparse search takes
+#: about 13 s at 200 cars on two cores (benchmarks/README.md) and grows
+#: faster than linearly; assembly memory grows linearly.
+MAX_CARS = 300
 
 TRUCK_DOF = ("w1.y", "w1.yaw", "w2.y", "w2.yaw", "y", "yaw", "roll")
 
@@ -134,7 +141,7 @@ class LateralModel:
         q = np.asarray(q)
         if q.shape != (self.n_dof,):
             raise ValueError(f"q has shape {q.shape}; this model has {self.n_dof} coordinates")
-        return {name: (b.y @ q, b.yaw @ q, b.roll @ q) for name, b in self._assembly.bodies.items()}
+        return {name: b.motion(q) for name, b in self._assembly.bodies.items()}
 
     def sparse_parts(self) -> dict:
         """The same parts as ``scipy.sparse`` CSR arrays (for long consists)."""
@@ -221,9 +228,9 @@ def check_speed(speed: float) -> float:
     try:
         v = float(speed)
     except (TypeError, ValueError):
-        raise ValueError(f"speed = {speed!r} is not a number; a speed in m/s > 0 is allowed") from None
+        raise InputError(f"speed = {speed!r} is not a number; a speed in m/s > 0 is allowed") from None
     if not np.isfinite(v) or v <= 0.0:
-        raise ValueError(
+        raise InputError(
             f"speed = {speed!r} m/s is not allowed: the creep forces go as 1/V, so the speed must be finite and > 0"
         )
     return v
@@ -370,7 +377,12 @@ class _Consist(LateralModel):
     ) -> None:
         super().__init__(params)
         if isinstance(n_cars, bool) or not isinstance(n_cars, (int, np.integer)) or n_cars < 1:
-            raise ValueError(f"n_cars = {n_cars!r} is not allowed: a whole number of cars >= 1 is allowed")
+            raise InputError(f"n_cars = {n_cars!r} is not allowed: a whole number of cars >= 1 is allowed")
+        if n_cars > MAX_CARS:
+            raise LimitError(
+                f"n_cars = {n_cars} is more than MAX_CARS = {MAX_CARS}: beyond it a critical-speed search "
+                "takes minutes and its hunting roots lose the accuracy the weighted basis restores"
+            )
         self.n_cars = int(n_cars)
         self.end_truck_secondary_yaw = bool(end_truck_secondary_yaw)
 

@@ -46,6 +46,7 @@ import scipy.linalg
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from .finding import Finding
 from .neutral import NeutralRoots, neutral_roots
 from .threads import single_blas_thread
 
@@ -59,18 +60,39 @@ __all__ = [
     "near_axis_spectrum",
     "sparse_critical_search",
     "DEFAULT_BAND_HZ",
+    "SparseSearchFailed",
+    "default_band_hz",
     "RELIABLE_ERROR",
 ]
 
-#: Frequency band (Hz) searched by default: the carbody modes (~0.3 Hz) up to
-#: above the hunting frequencies of trucks at the top of the default speed
-#: range (~4 Hz at 600 km/h).
-DEFAULT_BAND_HZ = (0.1, 5.0)
+#: Frequency band (Hz) searched by default, before :func:`default_band_hz`
+#: widens it for the model: from 0 (real roots: a slow drift or a static
+#: divergence) to above the hunting frequencies of trucks at the top of the
+#: default speed range (~4 Hz at 600 km/h).
+DEFAULT_BAND_HZ = (0.0, 5.0)
+#: Margin of the default band over a free wheelset's kinematic frequency.
+KINEMATIC_MARGIN = 1.25
 #: A root whose estimated error (condition number × backward error) exceeds
 #: this (1/s) is not trusted: at 0.1 km/h tolerance the critical root moves
 #: by ~1e-4 1/s, so its sign must be known far better than that.
 RELIABLE_ERROR = 1e-6
 _EPS = np.finfo(float).eps
+
+
+class SparseSearchFailed(RuntimeError):
+    """The sparse search could not give a verified answer (the message says
+    why); :func:`railstab.critical_speed` then uses the dense method."""
+
+
+def default_band_hz(model: Any, top_speed: float) -> tuple[float, float]:
+    """The band the sparse search covers by default (Hz): from 0 to the
+    larger of ``DEFAULT_BAND_HZ[1]`` and ``KINEMATIC_MARGIN`` times the
+    kinematic (Klingel) frequency ``V/(2π) √(λ/(r_0 a))`` of a free wheelset
+    at ``top_speed``, the highest frequency a wheelset or truck can hunt at
+    (a truck's rigid-frame kinematic frequency is lower)."""
+    p = model.params
+    klingel = top_speed / (2 * math.pi) * math.sqrt(max(p.lam, 0.0) / (p.r_0 * p.a))
+    return DEFAULT_BAND_HZ[0], max(DEFAULT_BAND_HZ[1], KINEMATIC_MARGIN * klingel)
 
 
 class _Factor:
@@ -658,12 +680,16 @@ def _descend(pencil: QuadraticPencil, root: Root, lo: float, tol: float, counts:
     return "crossing", root
 
 
-def sparse_critical_search(model: Any, lo: float, hi: float, tol: float, band_hz: tuple[float, float]):
+def sparse_critical_search(
+    model: Any, lo: float, hi: float, tol: float, band_hz: tuple[float, float], scan_step: float
+) -> Finding:
     """The sparse critical-speed search of :func:`railstab.analysis.critical_speed`.
 
-    1. Near-axis spectrum at ``hi`` (:func:`near_axis_spectrum`).  No
-       unstable root there: the spectrum is also checked at ``lo`` and
-       three interior speeds, and the outcome is ``"stable"``.
+    1. Near-axis spectrum (:func:`near_axis_spectrum`) at ``lo``: an
+       unstable root there gives ``"unstable_at_lower_end"``.  Then at
+       ``hi``; no unstable root there: the spectrum is also checked on the
+       coarse grid of spacing at most ``scan_step`` (the dense search's),
+       and the outcome is ``"stable"`` if none is unstable.
     2. Every assessed unstable root is followed down in speed to its
        crossing (:func:`_descend`, one-root refinements) and the lowest
        crossing ``r`` is kept.
@@ -673,13 +699,19 @@ def sparse_critical_search(model: Any, lo: float, hi: float, tol: float, band_hz
        verified stable on the whole near-axis spectrum and ``V_c + tol``
        unstable by the followed root; if the full spectrum shows another
        unstable root, back to step 2.
+    4. The grid speeds below ``V_c`` are checked in turn; a root unstable
+       at one of them (a window that closes again below ``V_c``) is
+       followed down, back to step 2.
+
+    The neutral roots (:mod:`railstab.neutral`) are never taken for
+    unstable ones.  A search that cannot cover the band or does not settle
+    raises :class:`SparseSearchFailed`, and :func:`railstab.critical_speed`
+    then uses the dense method.
 
     What it cannot see is said in the returned warnings: roots outside the
     covered band, and unstable windows that open and close again between
     the speeds checked.
     """
-    from .analysis import _Found
-
     pencil = QuadraticPencil.from_model(model, sparse=True)
     neutral = neutral_roots(pencil.M, pencil.K)
     band = (2 * math.pi * band_hz[0], 2 * math.pi * band_hz[1])
@@ -703,7 +735,7 @@ def sparse_critical_search(model: Any, lo: float, hi: float, tol: float, band_hz
         counts["factorizations"] += s.factorizations
         hint = s.disks
         if not s.covered:
-            warnings.append(f"at {v * 3.6:.1f} km/h the disks did not cover the band; roots may be missed")
+            raise SparseSearchFailed(f"could not cover the band {band_hz[0]:g}-{band_hz[1]:g} Hz at {v * 3.6:.1f} km/h")
         for r in s.unresolved:
             if r.value.real > -0.1:
                 warnings.append(
@@ -728,7 +760,7 @@ def sparse_critical_search(model: Any, lo: float, hi: float, tol: float, band_hz
         return min(unstable, key=predicted)
 
     def found(outcome: str, speed: float | None, bracket, root: Root) -> Any:
-        return _Found(outcome, "sparse", speed, bracket, root.speed, root.value, root.displacement(pencil),
+        return Finding(outcome, "sparse", speed, bracket, root.speed, root.value, root.displacement(pencil),
                       dict(counts), warnings)
 
     def unstable(s: NearAxisSpectrum) -> list:
@@ -747,6 +779,22 @@ def sparse_critical_search(model: Any, lo: float, hi: float, tol: float, band_hz
         counts["factorizations"] += s.factorizations
         return unstable(s)
 
+    grid = np.linspace(lo, hi, max(2, int(math.ceil((hi - lo) / scan_step - 1e-9))) + 1)
+
+    def unstable_on_grid(below: float) -> list:
+        """The unstable roots at the lowest grid speed under ``below`` not yet
+        checked where any are (the speeds under it are then stable)."""
+        for v in grid:
+            if v >= below - tol:
+                break
+            if v in checked:
+                continue
+            checked.add(v)
+            roots = unstable(spectrum(v))
+            if roots:
+                return roots
+        return []
+
     def lowest_crossing(roots: list) -> tuple[str, Root]:
         """Follow every root down to its crossing; the lowest (cheap:
         one-root refinements), or ``"below"`` as soon as one is unstable at
@@ -761,21 +809,22 @@ def sparse_critical_search(model: Any, lo: float, hi: float, tol: float, band_hz
         return "crossing", best
 
     with single_blas_thread():
+        # the lower end first: a model already unstable there needs no more
+        s_lo = spectrum(lo)
+        if unstable(s_lo):
+            return found("unstable_at_lower_end", None, None, max(unstable(s_lo), key=lambda r: r.value.real))
+        checked = {lo}
         s_hi = spectrum(hi)
         # the disks of the top speed misplace those of V_c (the hunting
         # cluster has moved): 200 cars, 22 ARPACK runs with them, 15 without
         hint = []
         candidates = unstable(s_hi)
         if not candidates:
-            for v in np.linspace(lo, hi, 5)[:-1]:
-                s = spectrum(v)
-                r = top_unstable(s)
-                if r is not None:
-                    candidates = [r]
-                    break
-            else:
+            candidates = unstable_on_grid(hi)
+            if not candidates:
                 warnings.append(
-                    "stability was checked at five speeds only; an unstable window between them would be missed"
+                    f"stability was checked on a grid of {len(grid)} speeds only; an unstable window between "
+                    "them would be missed"
                 )
                 best = max(s_hi.assessed, key=lambda r: r.value.real)
                 return found("stable", None, None, best)
@@ -800,11 +849,17 @@ def sparse_critical_search(model: Any, lo: float, hi: float, tol: float, band_hz
             if others:
                 candidates = others
                 continue
+            # a root unstable lower down, in a window that closes again
+            # below v_s, shows on the grid (up to windows narrower than it)
+            others = unstable_on_grid(v_s)
+            if others:
+                candidates = others
+                continue
             at = refine_root(basis, v_s, root.value + root.slope * (v_s - root.speed), root.right, root.left)
             counts["partial"] += 1
             warnings.append(
-                "sparse search: stability below the critical speed was verified at the critical speed only; "
-                "an unstable window that closes again below it would be missed"
+                f"sparse search: stability below the critical speed was checked on a grid of spacing "
+                f"{(grid[1] - grid[0]) * 3.6:.0f} km/h; an unstable window narrower than it could be missed"
             )
             return found("critical", v_s, (v_s, v_u), at)
-    raise RuntimeError("the sparse critical-speed search did not settle; use method='dense'")
+    raise SparseSearchFailed("did not settle on a verified crossing in 16 rounds")
