@@ -36,9 +36,10 @@ tables and report; nothing of the user's is overwritten or lost:
   at once.  When writing fails later (a full disk), the set is written again
   into the system's temporary directory and the error names that directory;
   when putting the set in place fails, the complete staging directory is
-  kept and named.  Either is an :class:`OutputError` (an
-  :class:`~railstab.errors.InputError`: one line and exit status 2 on the
-  command line) whose ``kept`` attribute is the directory with the results.
+  kept and named.  Either is an :class:`OutputWriteError` (an
+  :class:`OSError`) whose ``kept`` attribute is the directory with the
+  results.  Refusals of the target are an :class:`OutputError` (an
+  :class:`~railstab.errors.InputError`: exit status 2 on the command line).
 """
 
 from __future__ import annotations
@@ -63,7 +64,7 @@ from typing import IO, Any
 from . import __version__
 from .errors import InputError
 
-__all__ = ["OutputError", "StagedOutput", "Writer", "MANIFEST", "LOCK_TIMEOUT_S", "read_manifest"]
+__all__ = ["OutputError", "OutputWriteError", "StagedOutput", "Writer", "MANIFEST", "LOCK_TIMEOUT_S", "read_manifest"]
 
 MANIFEST = ".railstab-output.json"
 """Name of the manifest that marks a directory as railstab's output."""
@@ -78,22 +79,41 @@ _RENAME_EXCHANGE = 2
 
 
 class OutputError(InputError):
-    """An output directory cannot be written or is refused (the message says
-    which, why, and where any computed results are).
+    """An output directory is refused: the message names it and says why (a
+    user's files, a file, an empty path, another run's lock, ...).
 
     Attributes
     ----------
     kept : Path or None
-        Directory that holds the results when they could not be put in place.
+        When the refusal comes after the computation (the target changed
+        meanwhile): the directory that holds the complete results.
     reproduction : object or None
-        Set by :func:`railstab.reproduce.reproduce`: the computed
-        :class:`~railstab.reproduce.Reproduction`, still in memory.
+        Set by :func:`railstab.reproduce.reproduce` when it has computed:
+        the :class:`~railstab.reproduce.Reproduction`, still in memory.
     """
 
     def __init__(self, message: str, *, kept: Path | None = None) -> None:
         super().__init__(message)
         self.kept = kept
         self.reproduction: Any = None
+
+
+class OutputWriteError(OSError):
+    """The file system failed (read-only, full, ...): the message gives the
+    system's reason, says that the target is unchanged and where the results
+    are.  ``errno`` is the failing call's; ``kept`` and ``reproduction`` as
+    for :class:`OutputError`."""
+
+    def __init__(self, message: str, *, cause: OSError | None = None, kept: Path | None = None) -> None:
+        super().__init__(message)
+        if cause is not None:
+            self.errno = cause.errno
+        self.kept = kept
+        self.reproduction: Any = None
+
+
+# the path itself is wrong (a refusal, exit 2), not the file system failing
+_PATH_ERRNOS = {errno.ENOTDIR, errno.ENAMETOOLONG, errno.ELOOP, errno.EEXIST, errno.EINVAL}
 
 
 def _show(path: str | Path) -> str:
@@ -492,7 +512,13 @@ class StagedOutput:
                 self._lock.release()
                 raise
         except OSError as exc:
-            raise OutputError(f"cannot write to output directory {_show(self.given)}: {_reason(exc)}") from exc
+            if exc.errno in _PATH_ERRNOS:
+                raise OutputError(f"output directory {_show(self.given)} cannot be made: {_reason(exc)}") from exc
+            at = f" at {_show(exc.filename)}" if exc.filename else ""
+            raise OutputWriteError(
+                f"{_reason(exc)}{at}, beside the output directory {_show(self.given)}; nothing was computed or changed",
+                cause=exc,
+            ) from exc
         return self
 
     def __exit__(self, kind: Any, exc: Any, tb: Any) -> None:
@@ -522,12 +548,13 @@ class StagedOutput:
             write(writer)
             writer.write_manifest()
         except OSError as exc:
-            what = f" (writing {writer.current})" if writer.current else ""
-            failure = f"cannot write to output directory {_show(self.given)}: {_reason(exc)}{what}"
+            what = f" {writer.current}" if writer.current else ""
+            failure = f"{_reason(exc)} while writing{what} for {_show(self.given)}"
             kept, again = self._write_elsewhere(write)
             if kept is not None:
-                raise OutputError(
+                raise OutputWriteError(
                     f"{failure}; {_show(self.given)} is unchanged; the complete results are in {_show(kept)}",
+                    cause=exc,
                     kept=kept,
                 ) from exc
             self._keep_stage = bool(writer.names)
@@ -536,9 +563,9 @@ class StagedOutput:
                 if self._keep_stage
                 else "no file could be written"
             )
-            raise OutputError(
-                f"{failure}; {_show(self.given)} is unchanged; writing them to the temporary directory failed "
-                f"too ({again}); {where}",
+            raise OutputWriteError(
+                f"{failure}, and {again} in the temporary directory; {_show(self.given)} is unchanged; {where}",
+                cause=exc,
                 kept=self.stage if self._keep_stage else None,
             ) from exc
         with _interrupts_held():
@@ -546,9 +573,10 @@ class StagedOutput:
                 self._put_in_place(writer.names)
             except OSError as exc:
                 self._keep_stage = True
-                raise OutputError(
-                    f"cannot put the new files in place in {_show(self.given)}: {_reason(exc)}; "
+                raise OutputWriteError(
+                    f"{_reason(exc)} while putting the new files in place in {_show(self.given)}; "
                     f"{_show(self.given)} is unchanged; the complete results are in {_show(self.stage)}",
+                    cause=exc,
                     kept=self.stage,
                 ) from exc
             except OutputError as exc:  # the target changed while railstab ran

@@ -61,7 +61,7 @@ import numpy as np
 from . import __version__
 from . import studies as st
 from .analysis import SweepResult
-from .output import LOCK_TIMEOUT_S, OutputError, StagedOutput, Writer
+from .output import LOCK_TIMEOUT_S, OutputError, OutputWriteError, StagedOutput, Writer
 from .parameters import Parameters, baseline, dump_toml, load_toml
 
 __all__ = ["reproduce", "Reproduction", "process_pool", "main"]
@@ -327,11 +327,14 @@ def reproduce(
     Raises
     ------
     railstab.output.OutputError
-        (an :class:`~railstab.errors.InputError`) when ``out`` is refused
-        or cannot be written; the checks that need no computation run before
-        it.  Its message says where the results are when they were computed
-        but could not be put in place: ``exc.kept`` is that directory, and
-        ``exc.reproduction`` the :class:`Reproduction` in memory.
+        (an :class:`~railstab.errors.InputError`) when ``out`` is refused;
+        the checks that need no computation run before it.
+    railstab.output.OutputWriteError
+        (an :class:`OSError`) when the file system fails.  Its message says
+        that ``out`` is unchanged and where the results are when they were
+        computed but could not be put in place: ``exc.kept`` is that
+        directory, and ``exc.reproduction`` the :class:`Reproduction` in
+        memory.
 
     Output files
     ------------
@@ -409,7 +412,7 @@ def reproduce(
         try:
             # written again into the system's temporary directory if the disk fails: keep the last list
             target.publish(lambda writer: written.append(_write(result, writer, wall_compute, t0)))
-        except OutputError as exc:
+        except (OutputError, OutputWriteError) as exc:
             exc.reproduction = result
             raise
     result.files = written[-1]

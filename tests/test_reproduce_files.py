@@ -19,7 +19,7 @@ import pytest
 import railstab as rs
 from railstab import output
 from railstab.errors import InputError
-from railstab.output import MANIFEST, OutputError, StagedOutput, read_manifest
+from railstab.output import MANIFEST, OutputError, OutputWriteError, StagedOutput, read_manifest
 from railstab.reproduce import reproduce
 
 SET_A = {"report.md": "# run A\n", "table.csv": "x,y\n1,2\n", "fig.png": "A-png"}
@@ -312,10 +312,11 @@ def test_a_full_disk_keeps_the_target_and_writes_the_results_to_the_temporary_di
     system_tmp.mkdir()
     monkeypatch.setattr("tempfile.tempdir", str(system_tmp))
     monkeypatch.setattr(output.Writer, "open", _failing_open(tmp_path, errno.ENOSPC))
-    with pytest.raises(OutputError) as info:
+    with pytest.raises(OutputWriteError) as info:
         _publish(out, SET_B)
     message = str(info.value)
-    assert "\n" not in message and "No space left on device (writing table.csv)" in message
+    assert isinstance(info.value, OSError) and info.value.errno == errno.ENOSPC
+    assert "\n" not in message and f"No space left on device while writing table.csv for '{out}'" in message
     assert f"'{out}' is unchanged" in message
     kept = info.value.kept
     assert kept is not None and kept.parent == system_tmp and f"the complete results are in '{kept}'" in message
@@ -339,7 +340,7 @@ def test_when_no_place_takes_the_results_the_files_written_are_kept_and_named(tm
         return real(self, name, mode, **kw)
 
     monkeypatch.setattr(output.Writer, "open", open_)
-    with pytest.raises(OutputError, match="failed too") as info:
+    with pytest.raises(OutputWriteError, match="and No space left on device in the temporary directory") as info:
         _publish(out, SET_B)
     kept = info.value.kept
     assert kept is not None and f"the files written before the failure are in '{kept}'" in str(info.value)
@@ -354,7 +355,7 @@ def test_a_read_only_place_is_refused_before_any_work(tmp_path, monkeypatch):
         raise OSError(errno.EROFS, os.strerror(errno.EROFS))
 
     monkeypatch.setattr(tempfile, "mkdtemp", read_only)
-    with pytest.raises(OutputError, match="cannot write to output directory .*Read-only file system"):
+    with pytest.raises(OutputWriteError, match="Read-only file system.*; nothing was computed or changed"):
         StagedOutput(tmp_path / "out").__enter__()
     assert _litter(tmp_path) == []  # the lock taken was released
 
@@ -362,7 +363,7 @@ def test_a_read_only_place_is_refused_before_any_work(tmp_path, monkeypatch):
     from railstab import reproduce as rp
 
     monkeypatch.setattr(rp, "_compute", lambda *a, **k: pytest.fail("computed before the output was checked"))
-    with pytest.raises(OutputError, match="Read-only file system"):
+    with pytest.raises(OutputWriteError, match="Read-only file system"):
         rp.reproduce(tmp_path / "out", workers=1, progress=False)
 
 
@@ -374,7 +375,7 @@ def test_a_failing_rename_keeps_the_complete_set_and_names_it(tmp_path, monkeypa
         raise OSError(errno.EROFS, os.strerror(errno.EROFS))
 
     monkeypatch.setattr(output, "_exchange", read_only)
-    with pytest.raises(OutputError, match="cannot put the new files in place .*Read-only file system") as info:
+    with pytest.raises(OutputWriteError, match="Read-only file system while putting the new files in place") as info:
         _publish(out, SET_B)
     kept = info.value.kept
     assert kept is not None and kept.parent == tmp_path and f"the complete results are in '{kept}'" in str(info.value)
