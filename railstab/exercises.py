@@ -266,7 +266,13 @@ def _as_number(answer: Any, unit: str, answer_name: str, result_hint: str = "") 
                 f"your answer is the text {answer!r}; remove the quotes so that it is a number.", "quoted_number"
             )
         match = _NUMBER_WITH_UNIT.match(answer)
-        if match and unit:
+        if match and not unit:
+            raise _BadAnswer(
+                f"your answer is the text {answer!r}; the exercise asks for a plain number without a unit "
+                "(no quotes, no % or other unit).",
+                "wrong_unit",
+            )
+        if match:
             given = match.group(2)
             if _normal_unit(given) == _normal_unit(unit):
                 raise _BadAnswer(
@@ -520,7 +526,16 @@ def check_klingel_frequency(answer: Any, *, speed_kmh: float = 250.0, params: Pa
 @_graded(
     "Exercise 2 (DOF count)",
     "n_dof_seven_cars",
-    _FORM_HINTS + ("not_whole", "ten_car", "carbody_coordinates", "trucks_and_joints", "carbody_roll", "general"),
+    _FORM_HINTS
+    + (
+        "not_whole",
+        "ten_car",
+        "carbody_coordinates",
+        "trucks_and_joints",
+        "carbody_roll",
+        "joints_and_roll",
+        "general",
+    ),
 )
 def check_dof_count(answer: Any, *, n_cars: int = 7) -> CheckResult:
     """Exercise 2: number of degrees of freedom of an ``n_cars``-car
@@ -543,25 +558,35 @@ def check_dof_count(answer: Any, *, n_cars: int = 7) -> CheckResult:
         )
     if count == len(_trainset_labels(10)) and n != 10:
         return _wrong(name, f"that is the ten-car count of Table 1; this trainset has {n} cars.", "ten_car")
-    # a conventional reading: every carbody with lateral, yaw and roll, plus the joints
-    if count in (7 * (n + 1) + 3 * n, 7 * (n + 1) + 3 * n + (n + 1), 7 * 2 * n + 3 * n):
-        return _wrong(
-            name,
+    # the counts of known slips; for some n two slips give the same count, and both are named
+    slips = (
+        (
+            "carbody_coordinates",
+            (7 * (n + 1) + 3 * n, 7 * (n + 1) + 3 * n + (n + 1), 7 * 2 * n + 3 * n),
             "too many: in an articulated trainset a carbody's lateral and yaw are not "
             "coordinates — they follow from the lateral motion of its two joints (Section 3.4).",
-            "carbody_coordinates",
-        )
-    if count in (7 * n + (n + 1) + n, 7 * n + n + n, 7 * (n + 1) + n + n):
-        return _wrong(
-            name,
+        ),
+        (
+            "trucks_and_joints",
+            (7 * n + (n + 1) + n, 7 * n + n + n, 7 * (n + 1) + n + n),
             "too few: count the trucks and the joints again — with shared trucks there is "
             "one more truck (and one more joint point) than there are cars.",
-            "trucks_and_joints",
-        )
-    if count in (7 * (n + 1) + (n + 1), 7 * (n + 1)):
-        return _wrong(
-            name, "too few: each carbody also rolls, and its roll is a coordinate of its own.", "carbody_roll"
-        )
+        ),
+        (
+            "carbody_roll",
+            (7 * (n + 1) + (n + 1),),
+            "too few: each carbody also rolls, and its roll is a coordinate of its own.",
+        ),
+        (
+            "joints_and_roll",
+            (7 * (n + 1),),
+            "too few: that counts the trucks only — each joint's lateral displacement and each "
+            "carbody's roll are coordinates too.",
+        ),
+    )
+    found = [(hint_id, text) for hint_id, counts, text in slips if count in counts]
+    if found:
+        return _wrong(name, " Or: ".join(text for _, text in found), *(hint_id for hint_id, _ in found))
     return _wrong(
         name,
         f"{'too many' if count > expected else 'too few'}. Count per truck (two wheelsets "
