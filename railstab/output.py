@@ -36,7 +36,9 @@ tables and report; nothing of the user's is overwritten or lost:
   at once.  When writing fails later (a full disk), the set is written again
   into the system's temporary directory and the error names that directory;
   when putting the set in place fails, the complete staging directory is
-  kept and named.  Either is an :class:`OutputWriteError` (an
+  kept (renamed ``.NAME.railstab-kept-XXXX``) and named.  A run that dies
+  (``kill -9``, a power cut) may leave its staging directory; the next run
+  into the same directory removes it.  Either is an :class:`OutputWriteError` (an
   :class:`OSError`) whose ``kept`` attribute is the directory with the
   results.  Refusals of the target are an :class:`OutputError` (an
   :class:`~railstab.errors.InputError`: exit status 2 on the command line).
@@ -507,6 +509,7 @@ class StagedOutput:
                 self.state = self._inspect()  # again, under the lock
                 if self.state == "foreign" and not self.force:
                     self._refuse_foreign()
+                self._clear_stale()
                 self.stage = Path(tempfile.mkdtemp(prefix=f".{name}.railstab-new-", dir=self.target.parent))
             except BaseException:
                 self._lock.release()
@@ -557,34 +560,57 @@ class StagedOutput:
                     cause=exc,
                     kept=kept,
                 ) from exc
-            self._keep_stage = bool(writer.names)
+            kept_partial = self._keep() if writer.names else None
             where = (
-                f"the files written before the failure are in {_show(self.stage)}"
-                if self._keep_stage
+                f"the files written before the failure are in {_show(kept_partial)}"
+                if kept_partial is not None
                 else "no file could be written"
             )
             raise OutputWriteError(
                 f"{failure}, and {again} in the temporary directory; {_show(self.given)} is unchanged; {where}",
                 cause=exc,
-                kept=self.stage if self._keep_stage else None,
+                kept=kept_partial,
             ) from exc
         with _interrupts_held():
             try:
                 self._put_in_place(writer.names)
             except OSError as exc:
-                self._keep_stage = True
+                kept = self._keep()
                 raise OutputWriteError(
                     f"{_reason(exc)} while putting the new files in place in {_show(self.given)}; "
-                    f"{_show(self.given)} is unchanged; the complete results are in {_show(self.stage)}",
+                    f"{_show(self.given)} is unchanged; the complete results are in {_show(kept)}",
                     cause=exc,
-                    kept=self.stage,
+                    kept=kept,
                 ) from exc
             except OutputError as exc:  # the target changed while railstab ran
-                self._keep_stage = True
-                exc.kept = self.stage
-                exc.args = (f"{exc}; the complete results are in {_show(self.stage)}",)
+                kept = self._keep()
+                exc.kept = kept
+                exc.args = (f"{exc}; the complete results are in {_show(kept)}",)
                 raise
         return writer.names
+
+    def _keep(self) -> Path:
+        """Keep the staging directory, renamed ``.NAME.railstab-kept-XXXX`` so that no later run clears it."""
+        assert self.stage is not None
+        self._keep_stage = True
+        try:
+            kept = Path(tempfile.mkdtemp(prefix=f".{self.target.name[:80]}.railstab-kept-", dir=self.target.parent))
+            os.rename(self.stage, kept)
+        except OSError:
+            return self.stage  # kept where it is
+        self.stage = kept
+        return kept
+
+    def _clear_stale(self) -> None:
+        """Remove staging directories of runs that died (under the lock, no live run has one)."""
+        prefix = f".{self.target.name[:80]}.railstab-new-"
+        try:
+            with os.scandir(self.target.parent) as it:
+                stale = [e.path for e in it if e.name.startswith(prefix) and e.is_dir(follow_symlinks=False)]
+        except OSError:
+            return
+        for path in stale:
+            shutil.rmtree(path, ignore_errors=True)
 
     def _write_elsewhere(self, write: Callable[[Writer], None]) -> tuple[Path | None, str]:
         """Write the set again into a new directory of the system's temporary directory."""

@@ -381,6 +381,11 @@ def test_a_failing_rename_keeps_the_complete_set_and_names_it(tmp_path, monkeypa
     assert kept is not None and kept.parent == tmp_path and f"the complete results are in '{kept}'" in str(info.value)
     _assert_complete(kept, SET_B)
     _assert_complete(out, SET_A)
+    # the kept set is not cleared as a dead run's staging directory by the next run
+    monkeypatch.undo()
+    _publish(out, SET_B)
+    _assert_complete(kept, SET_B)
+    assert _litter(tmp_path) == [kept.name] and ".railstab-kept-" in kept.name
 
 
 def test_a_target_that_became_the_users_while_railstab_ran_is_not_replaced(tmp_path):
@@ -493,8 +498,8 @@ def test_a_run_that_dies_releases_its_lock(tmp_path):
     _publish(out, lock_timeout=5)
     assert time.monotonic() - t < 5
     _assert_complete(out, SET_A)
-    # the dead run's staging directory stays (railstab does not remove what another run may have named)
-    assert [n for n in _litter(tmp_path) if "railstab-lock" in n] == []
+    # the dead run's lock is gone, and its staging directory was cleared by the next run
+    assert _litter(tmp_path) == []
 
 
 # --- end to end --------------------------------------------------------------------------------
