@@ -18,7 +18,7 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import linear_sum_assignment
 
-from .errors import InputError, LimitError
+from .errors import InputError, LimitError, ParameterError
 from .finding import Finding
 from .models import LateralModel, check_speed
 from .parameters import Parameters, baseline
@@ -80,7 +80,7 @@ def _neutral_mask(model: LateralModel, speed: float, eigenvalues: np.ndarray) ->
 def _eig(model: LateralModel, speed: float, vectors: bool):
     A = model.state_matrix(speed)
     if not np.all(np.isfinite(A)):
-        raise ValueError(f"the state matrix of {model!r} at {speed!r} m/s is not finite; check the parameters")
+        raise ParameterError(f"the state matrix of {model!r} at {speed!r} m/s is not finite; check the parameters")
     if vectors:
         return scipy.linalg.eig(A, left=False, right=True, check_finite=False)
     return scipy.linalg.eigvals(A, check_finite=False), None
@@ -128,7 +128,7 @@ def root_locus(model: LateralModel, speeds: Sequence[float]) -> RootLocus:
     """
     speeds = np.asarray([check_speed(v) for v in speeds], dtype=float)
     if speeds.size == 0:
-        raise ValueError("speeds is empty; at least one speed in m/s is needed")
+        raise InputError("speeds is empty; at least one speed in m/s is needed")
     n2 = 2 * model.n_dof
     out = np.empty((speeds.size, n2), dtype=complex)
     previous = None
@@ -343,7 +343,7 @@ class _Spectrum:
         self.speed = speed
         A = model.state_matrix(speed)
         if not np.all(np.isfinite(A)):
-            raise ValueError(f"the state matrix of {model!r} at {speed!r} m/s is not finite; check the parameters")
+            raise ParameterError(f"the state matrix of {model!r} at {speed!r} m/s is not finite; check the parameters")
         n = model.n_dof
         if vectors:
             values, wl, vr = scipy.linalg.eig(A, left=True, right=True, check_finite=False)

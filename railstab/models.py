@@ -140,7 +140,7 @@ class LateralModel:
         cg for the coordinates ``q`` (e.g. the real part of a mode shape)."""
         q = np.asarray(q)
         if q.shape != (self.n_dof,):
-            raise ValueError(f"q has shape {q.shape}; this model has {self.n_dof} coordinates")
+            raise InputError(f"q has shape {q.shape}; this model has {self.n_dof} coordinates")
         return {name: b.motion(q) for name, b in self._assembly.bodies.items()}
 
     def sparse_parts(self) -> dict:
@@ -558,4 +558,4 @@ def build_model(
         return Vehicle(params, end_truck_secondary_yaw=end_truck_secondary_yaw)
     if name == "trainset":
         return Trainset(params, n_cars, end_truck_secondary_yaw=end_truck_secondary_yaw)
-    raise ValueError(f"model = {name!r} is not known; allowed: {', '.join(MODEL_NAMES)}")
+    raise InputError(f"model = {name!r} is not known; allowed: {', '.join(MODEL_NAMES)}")
