@@ -847,7 +847,7 @@ def draw_trainset(params: Parameters, n_cars: int, ax: Axes | None = None) -> Ax
     ax.set_title(
         f"Articulated trainset, {n} car{'s' if n > 1 else ''} on {n + 1} trucks (side view, heights schematic):"
         f" trucks t1–t{n + 1}, joints j1–j{n + 1} (○ end points), {cars}\n"
-        f"car $S_f + S_r$ = {_fmt(length)} m joint to joint, cg $S_f$ = {_fmt(p.S_f)} m behind its front joint;"
+        f"car $S_f + S_r$ = {_fmt(length)} m joint to joint, its cg (+) $S_f$ = {_fmt(p.S_f)} m behind its front joint;"
         f" truck wheelbase $d_f + d_r$ = {_fmt(p.d_f + p.d_r)} m",
         fontsize=9,
     )
