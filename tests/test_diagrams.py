@@ -22,6 +22,7 @@ from matplotlib.text import Annotation
 
 import railstab as rs
 import railstab.plotting as rp
+from railstab.errors import InputError
 from railstab.plotting import diagrams as dg
 
 
@@ -164,12 +165,12 @@ def test_wheelset_draws_into_a_given_axes(base):
 
 @pytest.mark.parametrize("y", [math.nan, math.inf, -math.inf, "0.005", None, True])
 def test_wheelset_rejects_a_shift_that_is_not_finite(base, y):
-    with pytest.raises(ValueError, match=r"y = .* is not allowed: a finite lateral shift"):
+    with pytest.raises(InputError, match=r"y = .* is not allowed: a finite lateral shift"):
         dg.draw_wheelset(base, y=y)
 
 
 def test_wheelset_rejects_a_shift_off_the_rails(base):
-    with pytest.raises(ValueError, match=r"y = 0\.8 m is not allowed: .*\|y\| < a = 0\.7175 m"):
+    with pytest.raises(InputError, match=r"y = 0\.8 m is not allowed: .*\|y\| < a = 0\.7175 m"):
         dg.draw_wheelset(base, y=0.8)
 
 
@@ -270,7 +271,7 @@ def test_truck_end_view_heights_and_positions(base, h_3, h_4, b, p):
 
 @pytest.mark.parametrize("view", ["side", "PLAN", "", None, 1])
 def test_truck_rejects_an_unknown_view(base, view):
-    with pytest.raises(ValueError, match=r"view = .* is not allowed; allowed: 'plan', 'end'"):
+    with pytest.raises(InputError, match=r"view = .* is not allowed; allowed: 'plan', 'end'"):
         dg.draw_truck(base, view=view)
 
 
@@ -339,8 +340,12 @@ def test_trainset_shows_the_direction_of_travel_towards_truck_1(base):
 
 @pytest.mark.parametrize("n", [0, -2, 2.5, True, "3", None])
 def test_trainset_rejects_a_bad_number_of_cars(base, n):
-    with pytest.raises(ValueError, match=r"n_cars = .* is not allowed: a whole number of cars >= 1 is allowed"):
+    with pytest.raises(InputError, match=r"n_cars = .* is not allowed: a whole number of cars >= 1 is allowed"):
         dg.draw_trainset(base, n)
+
+
+def test_input_errors_are_value_errors():
+    assert issubclass(InputError, ValueError)  # callers that catch ValueError keep working
 
 
 def test_the_three_functions_are_exported_by_railstab_plotting():

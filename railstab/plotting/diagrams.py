@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from matplotlib.patches import Circle, Polygon, Rectangle
 
+from ..errors import InputError
 from ..models import Trainset
 from ..parameters import Parameters
 
@@ -76,10 +77,10 @@ def _check_params(params: Any) -> Parameters:
 
 def _check_shift(y: Any, p: Parameters) -> float:
     if isinstance(y, bool) or not isinstance(y, (int, float, np.integer, np.floating)) or not math.isfinite(y):
-        raise ValueError(f"y = {y!r} is not allowed: a finite lateral shift of the wheelset in m is allowed")
+        raise InputError(f"y = {y!r} is not allowed: a finite lateral shift of the wheelset in m is allowed")
     y = float(y)
     if abs(y) >= p.a:
-        raise ValueError(
+        raise InputError(
             f"y = {y!r} m is not allowed: the wheelset must stay on the rails, |y| < a = {p.a} m is allowed"
         )
     return y
@@ -277,8 +278,8 @@ def draw_wheelset(params: Parameters, y: float = 0.0, ax: Axes | None = None) ->
 
     Raises
     ------
-    ValueError
-        If ``y`` is not finite or ``|y| >= a``.
+    railstab.errors.InputError
+        (a ValueError) If ``y`` is not finite or ``|y| >= a``.
     """
     p = _check_params(params)
     y = _check_shift(y, p)
@@ -444,12 +445,12 @@ def draw_truck(params: Parameters, view: str = "plan", ax: Axes | None = None) -
 
     Raises
     ------
-    ValueError
-        If ``view`` is not one of :data:`TRUCK_VIEWS`.
+    railstab.errors.InputError
+        (a ValueError) If ``view`` is not one of :data:`TRUCK_VIEWS`.
     """
     p = _check_params(params)
     if view not in TRUCK_VIEWS:
-        raise ValueError(f"view = {view!r} is not allowed; allowed: {', '.join(repr(v) for v in TRUCK_VIEWS)}")
+        raise InputError(f"view = {view!r} is not allowed; allowed: {', '.join(repr(v) for v in TRUCK_VIEWS)}")
     if view == "plan":
         ax = _new_axes(ax, (9.0, 6.5))
         _truck_plan(ax, p)
@@ -779,12 +780,12 @@ def draw_trainset(params: Parameters, n_cars: int, ax: Axes | None = None) -> Ax
 
     Raises
     ------
-    ValueError
-        If ``n_cars`` is not a whole number >= 1.
+    railstab.errors.InputError
+        (a ValueError) If ``n_cars`` is not a whole number >= 1.
     """
     p = _check_params(params)
     if isinstance(n_cars, bool) or not isinstance(n_cars, (int, np.integer)) or n_cars < 1:
-        raise ValueError(f"n_cars = {n_cars!r} is not allowed: a whole number of cars >= 1 is allowed")
+        raise InputError(f"n_cars = {n_cars!r} is not allowed: a whole number of cars >= 1 is allowed")
     layout = _layout(Trainset(p, int(n_cars)))
     ax = _new_axes(ax, (9.0, 3.4))
     n = int(n_cars)
