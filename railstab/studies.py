@@ -765,10 +765,10 @@ def lateral_parameter_names() -> tuple[str, ...]:
     return tuple(row["name"] for row in parameter_info() if row["used_by_lateral_model"])
 
 
-def _critical_root(A: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
-    values, left, right = scipy.linalg.eig(A, left=True, right=True)
-    size = np.abs(values)
-    candidates = np.flatnonzero(size >= 1e-8 * size.max())
+def _critical_root(model: Trainset, speed: float) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+    values, left, right = scipy.linalg.eig(model.state_matrix(speed), left=True, right=True)
+    # the neutral roots are left out by the rule every search uses (railstab.neutral)
+    candidates = np.flatnonzero(~model.neutral_roots.mask(values, model.parts.damping(speed)))
     j = int(candidates[np.argmax(values.real[candidates])])
     # of a conjugate pair take the one with Im s >= 0 (their real parts move alike)
     if values[j].imag < 0:
@@ -806,7 +806,7 @@ def sensitivity(
     if not result.found:
         raise ValueError(f"no critical speed to differentiate: {result.message}")
     speed = float(result.speed)
-    j, values, left, right = _critical_root(model.state_matrix(speed))
+    j, values, left, right = _critical_root(model, speed)
     w, v = left[:, j], right[:, j]
     # scipy's left eigenvectors satisfy wᴴ A = s wᴴ; the normalisation wᴴ v is shared by every derivative
     norm = np.vdot(w, v)
