@@ -165,6 +165,7 @@ def _dimension(ax: Axes, p0: Any, p1: Any, text: str, *, gid: str, text_offset: 
 
 def _label(ax: Axes, x: float, y: float, text: str, *, gid: str | None = None, color: str = "k", **kw: Any):
     kw.setdefault("fontsize", 9)
+    kw.setdefault("zorder", 10)
     return ax.text(x, y, text, color=color, gid=gid, **kw)
 
 
@@ -304,8 +305,10 @@ def draw_wheelset(params: Parameters, y: float = 0.0, ax: Axes | None = None) ->
                            gid="sleeper", zorder=1))
     _rail(ax, p.a, "rail-left")
     _rail(ax, -p.a, "rail-right")
-    ax.plot([0, 0], [foot - 0.07, 2 * p.r_0 + 0.12], ls=":", color="0.45", lw=1.0, gid="track-centre")
-    _label(ax, 0.0, foot - 0.1, "track centre", ha="center", va="top", color="0.35", fontsize=8)
+    z_top = 2 * p.r_0 + 0.28  # the lines and labels above the wheels
+    ax.plot([0, 0], [foot - 0.07, z_top], ls=":", color="0.45", lw=1.0, gid="track-centre")
+    _label(ax, min(y_drawn, 0.0) - 0.03, z_top, "track centre", ha="right", va="center", color="0.35",
+           fontsize=8)
 
     # the wheelset: axle and two coned wheels, shifted and rolled as a rigid body
     axle_half, axle_r = p.a + 0.16, 0.065
@@ -319,7 +322,7 @@ def draw_wheelset(params: Parameters, y: float = 0.0, ax: Axes | None = None) ->
     # axle centre line (rolled) and its horizontal reference
     ends = _roll(np.array([[-axle_half - 0.12, 0.0], [axle_half + 0.12, 0.0]]), phi_drawn, centre)
     ax.plot(ends[:, 0], ends[:, 1], ls="-.", color="k", lw=0.9, zorder=6, gid="axle-centre-line")
-    ax.plot([y_drawn, y_drawn], [foot - 0.07, 2 * p.r_0 + 0.12], ls="-.", color=_C_WHEEL, lw=0.9, zorder=6,
+    ax.plot([y_drawn, y_drawn], [foot - 0.07, z_top + 0.02], ls="-.", color=_C_WHEEL, lw=0.9, zorder=6,
             gid="wheelset-centre-line")
     ax.plot([centre[0] - 0.05, centre[0] + 0.05], [centre[1], centre[1]], color="k", lw=1.0, zorder=6)
 
@@ -343,8 +346,9 @@ def draw_wheelset(params: Parameters, y: float = 0.0, ax: Axes | None = None) ->
         _label(ax, x_text, 0.5 * p.r_0, f"$r_{letter} = r_0 {sign} \\lambda y$\n= {r:.6f} m", gid=f"radius-{name}",
                ha=ha, va="center", color="crimson")
         delta_text = f"$\\delta_{letter} = \\delta_0 {sign} \\Delta y/a$\n= {_minus(f'{delta:.3g}')} rad"
-        _label(ax, yc + side * 0.1, -0.035, delta_text, gid=f"contact-angle-{name}", ha=ha, va="top",
-               color="crimson", fontsize=8.5)
+        # inside the track, under the rail crown
+        _label(ax, yc - side * 0.1, -0.025, delta_text, gid=f"contact-angle-{name}", ha="right" if side > 0 else "left",
+               va="top", color="crimson", fontsize=8.5)
 
     # semi-gauge a on both sides, below the rails
     z_dim = foot - 0.2
@@ -354,7 +358,7 @@ def draw_wheelset(params: Parameters, y: float = 0.0, ax: Axes | None = None) ->
         _label(ax, side * p.a, z_dim - 0.04, f"{name} rail", ha="center", va="top", color=_C_RAIL, fontsize=8.5)
 
     # the lateral shift y, above the wheelset
-    z_y = 2 * p.r_0 + 0.08
+    z_y = z_top
     if y != 0.0:
         _dimension(ax, (0.0, z_y), (y_drawn, z_y), "", gid="dim-y")
     shift_text = f"y = {_minus(f'{1e3 * y:.3g}')} mm" + (f" (drawn ×{shift_scale:g})" if shift_scale != 1 else "")
@@ -363,13 +367,12 @@ def draw_wheelset(params: Parameters, y: float = 0.0, ax: Axes | None = None) ->
     _label(ax, max(y_drawn, 0.0) + 0.04, z_y, shift_text, gid="shift", ha="left", va="center")
 
     # roll of the wheelset: the angle between the axle centre line and the horizontal
-    x_arc = axle_half + 0.12
-    ax.plot([centre[0] + 0.3, centre[0] + x_arc], [centre[1], centre[1]], ls=":", color="k", lw=0.9)
-    _label(ax, centre[0] + x_arc + 0.03, centre[1],
-           f"roll $\\varphi_w = \\Gamma y/a$\n= {_minus(f'{phi_w:.3g}')} rad", gid="roll", ha="left", va="center",
-           fontsize=8.5)
+    x_ref = axle_half + 0.12
+    ax.plot([centre[0] - x_ref, centre[0] + x_ref], [centre[1], centre[1]], ls=":", color="k", lw=0.9)
+    _label(ax, -0.45 * p.a, centre[1] + 0.14, f"roll $\\varphi_w = \\Gamma y/a$\n= {_minus(f'{phi_w:.3g}')} rad",
+           gid="roll", ha="center", va="bottom", fontsize=8.5)
     # nominal rolling radius: rail crown level to the axle centre, between the wheels
-    y_r0 = -0.3 * p.a
+    y_r0 = 0.35 * p.a
     ax.plot([-p.a + 0.05, p.a - 0.05], [0.0, 0.0], ls=":", color="0.55", lw=0.8)
     _dimension(ax, (y_r0, 0.0), (y_r0, p.r_0), f"$r_0$ = {_fmt(p.r_0)} m", gid="dim-r_0", text_offset=(0.03, -0.08),
                ha="left")
@@ -385,8 +388,8 @@ def draw_wheelset(params: Parameters, y: float = 0.0, ax: Axes | None = None) ->
     ax.set_xlabel("lateral position (m), positive to the vehicle's left")
     ax.set_ylabel("height above the rail crown (m)")
     ax.set_aspect("equal")
-    ax.set_xlim(-p.a - 0.62, p.a + 0.74)
-    ax.set_ylim(z_dim - 0.16, 2 * p.r_0 + 0.2)
+    ax.set_xlim(-p.a - 0.72, p.a + 0.72)
+    ax.set_ylim(z_dim - 0.16, z_top + 0.1)
     return ax
 
 
