@@ -346,9 +346,9 @@ def draw_wheelset(params: Parameters, y: float = 0.0, ax: Axes | None = None) ->
         _label(ax, x_text, 0.5 * p.r_0, f"$r_{letter} = r_0 {sign} \\lambda y$\n= {r:.6f} m", gid=f"radius-{name}",
                ha=ha, va="center", color="crimson")
         delta_text = f"$\\delta_{letter} = \\delta_0 {sign} \\Delta y/a$\n= {_minus(f'{delta:.3g}')} rad"
-        # inside the track, under the rail crown
-        _label(ax, yc - side * 0.1, -0.025, delta_text, gid=f"contact-angle-{name}", ha="right" if side > 0 else "left",
-               va="top", color="crimson", fontsize=8.5)
+        # inside the track, under the rail crown, clear of the (shifted) flange
+        _label(ax, yc - side * (_FLANGE_ROOT + 0.06) + y_drawn, -0.025, delta_text, gid=f"contact-angle-{name}",
+               ha="right" if side > 0 else "left", va="top", color="crimson", fontsize=8.5)
 
     # semi-gauge a on both sides, below the rails
     z_dim = foot - 0.2
