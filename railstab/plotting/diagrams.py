@@ -252,7 +252,12 @@ def draw_wheelset(params: Parameters, y: float = 0.0, ax: Axes | None = None) ->
     drawn flange clearance is 0.07 m); the roll
     φ_w and the contact-angle change Δy/a by the product of the two, so that
     a coned wheelset with Γ = λ stays on both rails in the drawing as it does
-    in reality.  Gauge, radius and the rail section are to scale.
+    in reality (its axle rises by φ_w·y as it shifts); with Γ ≠ λ the drawn
+    wheels part from or sink into the rails by the difference, because the
+    model's roll then differs from the cones' own.  Roll is drawn as the
+    linear model rolls a body (a point s to the left rises by φ_w·s).
+    Gauge, radius and the rail section are to scale; tread width and flange
+    are schematic.
 
     Parameters
     ----------
