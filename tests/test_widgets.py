@@ -49,8 +49,8 @@ def sorted_roots(values: np.ndarray) -> np.ndarray:
 def artists(explorer: rw.StabilityExplorer) -> list[object]:
     e = explorer
     return [
-        e.figure,
-        *e.figure.axes,
+        *e.figures.values(),
+        *(ax for figure in e.figures.values() for ax in figure.axes),
         e.eigen_plot.points,
         e.eigen_plot.least,
         e.locus_plot.branches,
@@ -229,7 +229,8 @@ def test_updates_change_the_same_artists(base):
     after = artists(explorer)
     assert len(after) == len(first)
     assert all(a is b for a, b in zip(first, after, strict=True))
-    assert len(explorer.figure.axes) == 4  # three panels and the colour bar, none added
+    # three panels and the colour bar, none added
+    assert [len(f.axes) for f in explorer.figures.values()] == [1, 2, 1]
     # the trucks line now has the four trucks of three cars
     assert explorer.shape_plot.lines["trucks"].get_xdata().size == 4
     assert explorer.model.n_dof == 9 * 3 + 8
@@ -381,22 +382,37 @@ def test_bad_arguments_are_refused(base):
 # --- display paths ---------------------------------------------------------------
 
 
-def test_inline_backend_redisplays_the_same_figure(base, monkeypatch):
+def _descendants(widget):
+    yield widget
+    for child in getattr(widget, "children", ()):
+        yield from _descendants(child)
+
+
+def test_inline_backend_redisplays_only_the_panels_that_changed(base, monkeypatch):
     shown = []
     monkeypatch.setattr(view, "display", lambda obj: shown.append(obj))
     monkeypatch.setattr(view, "clear_output", lambda wait=False: shown.append(("clear", wait)))
-    explorer = rw.StabilityExplorer(base, n_cars=1, backend="inline")
-    assert explorer._canvas.output in explorer.widget.children
+    explorer = rw.StabilityExplorer(base, n_cars=1, backend="inline", root_locus="live")
+    outputs = [c.output for c in explorer._panels.canvases.values()]
+    assert all(o in list(_descendants(explorer.widget)) for o in outputs)
     shown.clear()
     artists_before = artists(explorer)
-    explorer.sliders["lam"].value = 0.03
-    assert len(shown) == 2 and shown[0] == ("clear", True)
-    image = shown[1]
-    assert isinstance(image, IPython.display.Image) and image.format == "png"
-    width, height = (explorer.figure.get_size_inches() * explorer.figure.dpi).round().astype(int)
-    with PIL.Image.open(io.BytesIO(image.data)) as png:
-        assert png.size == (width, height)
+    explorer.sliders["lam"].value = 0.03  # a parameter: all three panels change
+    assert explorer.redrawn == ["eigen", "locus", "mode"]
+    assert len(shown) == 6 and shown[0] == ("clear", True)
+    for image, name in zip(shown[1::2], explorer.redrawn, strict=True):
+        assert isinstance(image, IPython.display.Image) and image.format == "png"
+        figure = explorer.figures[name]
+        width, height = (figure.get_size_inches() * figure.dpi).round().astype(int)
+        with PIL.Image.open(io.BytesIO(image.data)) as png:
+            assert png.size == (width, height)
     assert all(a is b for a, b in zip(artists_before, artists(explorer), strict=True))
+    shown.clear()
+    explorer.sliders["speed_kmh"].value = 350.0  # the speed: the eigenvalue map only
+    assert explorer.redrawn == ["eigen"] and len(shown) == 2
+    explorer.mode_toggle.value = "speed"  # the mode panel only
+    assert explorer.redrawn == ["mode"]
+    assert explorer.figure_width_px == 880  # fits JupyterLab with the sidebar open at 1400 px
     explorer.close()
 
 
@@ -410,11 +426,11 @@ def test_widget_backend_puts_the_ipympl_canvas_in_the_layout(base):
     before = matplotlib.get_backend()
     explorer = rw.StabilityExplorer(base, n_cars=1, backend="widget")
     assert matplotlib.get_backend() == before  # importing ipympl must not switch pyplot's backend
-    canvas = explorer.figure.canvas
-    assert isinstance(canvas, ipywidgets.DOMWidget)
-    assert canvas in explorer.widget.children
+    canvases = [f.canvas for f in explorer.figures.values()]
+    assert all(isinstance(c, ipywidgets.DOMWidget) for c in canvases)
+    assert all(c in list(_descendants(explorer.widget)) for c in canvases)
     explorer.sliders["lam"].value = 0.03  # draw_idle without a frontend is harmless
-    assert explorer.figure.canvas is canvas
+    assert [f.canvas for f in explorer.figures.values()] == canvases
     assert "critical speed" in explorer.readout.value
     explorer.close()
 

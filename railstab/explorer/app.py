@@ -20,7 +20,7 @@ from ..models import LateralModel, Trainset, build_model
 from ..parameters import Parameters, baseline
 from ..plotting.modes import EigenKind, EigenvalueMap, RootLocusPlot
 from .controller import SLIDERS, Analyses, Computed, Jobs
-from .view import Canvas, ModePanel, busy_html, error_html, escape, pick_backend, readout_html
+from .view import ModePanel, Panels, busy_html, error_html, escape, pick_backend, readout_html
 
 __all__ = ["StabilityExplorer"]
 
@@ -91,9 +91,10 @@ class StabilityExplorer:
     max_cars : int
         Top of the cars slider.
     figsize : tuple of float
-        Inches.  The default, at ``dpi`` 100, is 880 px wide: it fits
-        JupyterLab's output area with the file browser open in a 1400 px
-        window.
+        Inches, of the three panels together (the eigenvalue map and the
+        root locus side by side, the mode panel under them).  The default,
+        at ``dpi`` 100, is 880 px wide: it fits JupyterLab's output area
+        with the file browser open in a 1400 px window.
     dpi : float
         Pixels per inch of the figure on the page.
     cache_size : int
@@ -127,7 +128,11 @@ class StabilityExplorer:
     eigen_plot, locus_plot : the :mod:`railstab.plotting.modes` plot objects.
     shape_plot : ModePanel
         The mode panel.
-    figure : matplotlib.figure.Figure
+    figures : dict of str to matplotlib.figure.Figure
+        One figure per panel: ``eigen``, ``locus``, ``mode``; each is
+        redrawn only when what it shows changed.
+    redrawn : list of str
+        The panels the last update redrew.
     widget : ipywidgets.VBox
         The whole explorer; the explorer displays as it.
     timings : dict of str to float
@@ -200,6 +205,7 @@ class StabilityExplorer:
         self._locus_key: Any = None
         self._shown: tuple[Any, float] | None = None
         self._move_time: float | None = None
+        self.redrawn: list[str] = []
 
         if base.C_jtf != base.C_jtm:
             warnings.warn(
@@ -236,14 +242,13 @@ class StabilityExplorer:
         )
         self.locus_button.on_click(lambda _b: self._guarded(self.update_root_locus))
 
-        self._canvas = Canvas(self.backend, figsize, dpi, id(self))
-        self.figure = self._canvas.figure
-        grid = self.figure.add_gridspec(2, 2, height_ratios=(1.1, 1.0))
-        self.eigen_plot = EigenvalueMap(self.figure.add_subplot(grid[0, 0]), eigen_kind)
+        self._panels = Panels(self.backend, figsize, dpi, id(self))
+        self.figures = self._panels.figures
+        self.eigen_plot = EigenvalueMap(self._panels.axes("eigen"), eigen_kind)
         self.locus_plot = RootLocusPlot(
-            self.figure.add_subplot(grid[0, 1]), speed_limits_kmh=(float(speeds[0]), float(speeds[-1]))
+            self._panels.axes("locus"), speed_limits_kmh=(float(speeds[0]), float(speeds[-1]))
         )
-        self.shape_plot = ModePanel(self.figure.add_subplot(grid[1, :]))
+        self.shape_plot = ModePanel(self._panels.axes("mode"))
         # the top panels share the width: their titles must not run into
         # each other at 880 px
         for title in (self.eigen_plot.title, self.locus_plot.title):
@@ -329,8 +334,9 @@ class StabilityExplorer:
             layout=widgets.Layout(flex_flow="row wrap", align_items="center"),
         )
         parts: list[widgets.Widget] = [columns, self.readout, controls]
-        if self._canvas.view is not None:
-            parts.append(self._canvas.view)
+        view = self._panels.view()
+        if view is not None:
+            parts.append(view)
         # CSS classes name the parts for the browser test and for styling
         self.readout.add_class("railstab-readout")
         self.status.add_class("railstab-status")
@@ -436,8 +442,9 @@ class StabilityExplorer:
             elif root_locus:
                 self._compute_locus_now(key)
         t1 = time.perf_counter()
-        self.eigen_plot.update(modal)
-        self._draw_mode(model, result, modal)
+        if self._panels.changed("eigen", (key, speed)):
+            self.eigen_plot.update(modal)
+        self._draw_mode(key, speed)
         self._show_locus()
         size = f"{model.n_dof} DOF" if key[1] is None else f"{key[1]} cars, {model.n_dof} DOF"
         self.readout.value = readout_html(
@@ -450,9 +457,8 @@ class StabilityExplorer:
         )
         self.error = None
         self.busy = False
-        self._canvas.settle_layout(model.n_dof)
         t2 = time.perf_counter()
-        self._canvas.redraw()
+        self.redrawn = self._panels.redraw(model.n_dof)
         t3 = time.perf_counter()
         self.stats["shown"] += 1
         self.timings.update(artists=t2 - t1, redraw=t3 - t2, total=t3 - t0)
@@ -460,11 +466,12 @@ class StabilityExplorer:
             self.timings["since_move"] = t3 - self._move_time
             self._move_time = None
 
-    def _draw_mode(self, model: LateralModel, result: Any, modal: Any) -> None:
-        if self.mode_at == "critical":
-            self.shape_plot.update(result, model, "critical")
-        else:
-            self.shape_plot.update(modal, model, "speed")
+    def _draw_mode(self, key: Any, speed: float) -> None:
+        which = self.mode_at
+        if not self._panels.changed("mode", (which, key) if which == "critical" else (which, key, speed)):
+            return
+        model, result, modal = self.analyses.get(key, speed)
+        self.shape_plot.update(result if which == "critical" else modal, model, which)
 
     def _on_mode_toggle(self, _change: dict) -> None:
         def redraw() -> None:
@@ -472,7 +479,7 @@ class StabilityExplorer:
                 return
             key, speed = self._shown
             model, result, modal = self.analyses.get(key, speed)
-            self._draw_mode(model, result, modal)
+            self._draw_mode(key, speed)
             if not self.busy:
                 self.readout.value = readout_html(
                     result=result,
@@ -482,7 +489,7 @@ class StabilityExplorer:
                     shown=self.mode_at,
                     warnings=self.analyses.result_warnings(key),
                 )
-            self._canvas.redraw()
+            self.redrawn = self._panels.redraw(model.n_dof)
 
         self._guarded(redraw)
 
@@ -491,7 +498,7 @@ class StabilityExplorer:
         key = self._key()
         self._compute_locus_now(key)
         self._show_locus()
-        self._canvas.redraw()
+        self.redrawn = self._panels.redraw(self.model.n_dof)
         assert self.locus is not None
         return self.locus
 
@@ -639,7 +646,7 @@ class StabilityExplorer:
             if key != self._key():
                 return
             self._set_locus(key, locus)
-            self._guarded(lambda: (self._show_locus(), self._canvas.redraw()))
+            self._guarded(lambda: (self._show_locus(), self._panels.redraw(model.n_dof)))
 
         # a job for parameters that are no longer current is skipped when its
         # turn comes, so a burst of moves costs one locus
@@ -651,10 +658,14 @@ class StabilityExplorer:
     def _show_locus(self) -> None:
         key = self._shown[0] if self._shown is not None else self._key()
         outdated = self._locus_key != key
-        if self.locus is not None:
-            critical = None if outdated else self.analyses.results[key][1]
-            self.locus_plot.update(self.locus, critical)
-        self.locus_plot.set_stale(outdated)
+        coming = outdated and self.jobs.busy.get("locus")
+        # a locus on its way: the panel keeps the old one until it arrives
+        # (one redraw of the panel, not two); otherwise it is dimmed
+        if not coming and self._panels.changed("locus", (self._locus_key, key if not outdated else None)):
+            if self.locus is not None:
+                critical = None if outdated else self.analyses.results[key][1]
+                self.locus_plot.update(self.locus, critical)
+            self.locus_plot.set_stale(outdated)
         if outdated:
             self.status.value = (
                 "<i>root locus outdated: computing…</i>"
@@ -668,12 +679,14 @@ class StabilityExplorer:
 
     @property
     def figure_width_px(self) -> int:
-        """Width of the figure on the page, pixels."""
-        return self._canvas.width_px
+        """Width of the figures on the page, pixels."""
+        return self._panels.width_px
 
-    def png(self) -> bytes:
-        """The figure as a PNG image."""
-        return self._canvas.png()
+    def png(self, panel: str = "mode") -> bytes:
+        """One panel (``eigen``, ``locus`` or ``mode``) as a PNG image."""
+        if panel not in self.figures:
+            raise ValueError(f"panel = {panel!r} is not allowed; one of {', '.join(self.figures)}")
+        return self._panels.canvases[panel].png()
 
     def _repr_mimebundle_(self, **kwargs: Any) -> Any:
         return self.widget._repr_mimebundle_(**kwargs)
@@ -686,7 +699,7 @@ class StabilityExplorer:
         """Close the widgets and stop the worker threads."""
         self.jobs.close()
         self.widget.close()
-        self._canvas.close()
+        self._panels.close()
 
     def __repr__(self) -> str:
         size = "" if self.n_cars is None else f", n_cars={self.n_cars}"

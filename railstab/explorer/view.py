@@ -30,7 +30,7 @@ from ..analysis import CriticalSpeedResult, ModalResult, kmh
 from ..models import lateral_groups
 from ..plotting.modes import ModeShape
 
-__all__ = ["ModePanel", "Canvas", "pick_backend", "readout_html", "busy_html", "error_html", "escape"]
+__all__ = ["ModePanel", "Canvas", "Panels", "pick_backend", "readout_html", "busy_html", "error_html", "escape"]
 
 # --- the mode panel -------------------------------------------------------------
 
@@ -284,6 +284,73 @@ class Canvas:
             self.figure.canvas.close()
 
 
+class Panels:
+    """The three panels, each a figure of its own, each redrawn only when
+    what it shows has changed: a speed move redraws the eigenvalue map
+    alone, a root locus that arrives later redraws the locus alone.
+
+    Parameters
+    ----------
+    backend : {"widget", "inline", "agg"}
+    figsize : (float, float)
+        Inches of the three together: the eigenvalue map and the root locus
+        side by side on top (half the width each), the mode panel below.
+    dpi : float
+    owner_id : int
+        Makes the ipympl figure numbers unique.
+    """
+
+    NAMES = ("eigen", "locus", "mode")
+
+    def __init__(self, backend: str, figsize: tuple[float, float], dpi: float, owner_id: int) -> None:
+        # whole pixels, so that each panel is as wide and as high as asked
+        width, height = (round(v * dpi) for v in figsize)
+        top, half = round(0.53 * height), width // 2
+        px = {"eigen": (half, top), "locus": (width - half, top), "mode": (width, height - top)}
+        sizes = {name: (w / dpi, h / dpi) for name, (w, h) in px.items()}
+        self.canvases = {name: Canvas(backend, sizes[name], dpi, 4 * owner_id + i) for i, name in enumerate(self.NAMES)}
+        self.figures = {name: canvas.figure for name, canvas in self.canvases.items()}
+        self.dirty: set[str] = set()
+        self.drawn: dict[str, Any] = {}
+
+    def axes(self, name: str) -> Axes:
+        return self.figures[name].add_subplot()
+
+    def view(self) -> widgets.Widget | None:
+        views = {name: canvas.view for name, canvas in self.canvases.items()}
+        if any(v is None for v in views.values()):
+            return None
+        top = widgets.HBox([views["eigen"], views["locus"]], layout=widgets.Layout(max_width="100%"))
+        return widgets.VBox([top, views["mode"]], layout=widgets.Layout(max_width="100%"))
+
+    @property
+    def width_px(self) -> int:
+        return self.canvases["mode"].width_px
+
+    def changed(self, name: str, signature: Any) -> bool:
+        """True (and the panel marked for redrawing) when ``signature`` --
+        what the panel is about to show -- differs from what it shows."""
+        if self.drawn.get(name) == signature:
+            return False
+        self.drawn[name] = signature
+        self.dirty.add(name)
+        return True
+
+    def redraw(self, layout_key: Any) -> list[str]:
+        """Redraw the changed panels; returns their names."""
+        names = [n for n in self.NAMES if n in self.dirty]
+        for name in names:
+            canvas = self.canvases[name]
+            canvas.settle_layout(layout_key)
+            canvas.redraw()
+        self.dirty.clear()
+        return names
+
+    def close(self) -> None:
+        for canvas in self.canvases.values():
+            canvas.close()
+
+
 # --- the readout --------------------------------------------------------------------
 
 
@@ -322,7 +389,7 @@ def readout_html(
         f"largest element {escape(modal.dominant_dofs[j])} <i>{mark[1]}</i>",
     ]
     lines += [f"<span style='color:#a05a00'>⚠ warning: {escape(w)}</span>" for w in warnings]
-    return "<div class='railstab-readout'>" + "<br>".join(lines) + "</div>"
+    return "<div class='railstab-readout-text'>" + "<br>".join(lines) + "</div>"
 
 
 def busy_html(previous: str) -> str:
