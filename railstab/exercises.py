@@ -695,7 +695,8 @@ def check_critical_speed(answer: Any, *, n_cars: int = 10, params: Parameters | 
         )
     # only worth the extra solve when the answer is far off
     r_other = _optional(lambda: _trainset_critical(p, n, False)) if abs(value - expected) > 5.0 else None
-    if r_other is not None and r_other.found and abs(value - r_other.speed_kmh) <= 1.0:
+    other_kmh = r_other.speed_kmh if r_other is not None and r_other.found else None
+    if other_kmh is not None and abs(value - other_kmh) <= 1.0:
         return _wrong(
             name,
             "that is the model without the end trucks' secondary yaw resistance; "
@@ -853,7 +854,8 @@ def check_yaw_damping_direction(
         return _wrong(name, 'answer with a word in quotes: "raise" or "lower".', "not_text")
     word = str(answer).strip().lower()
     if isinstance(answer, numbers.Real) and not isinstance(answer, str):
-        word = "+1" if answer > 0 else ("-1" if answer < 0 else "0")
+        sign = float(answer)
+        word = "+1" if sign > 0 else ("-1" if sign < 0 else "0")
     if word in _RAISE_WORDS:
         given = "raise"
     elif word in _LOWER_WORDS:
@@ -935,7 +937,7 @@ def check_yaw_spring_critical_speed(
             )
         )
     with_inertia = _optional(lambda: _yaw_spring_with_inertia(p, k_psi))
-    if with_inertia is not None and with_inertia.found:
+    if with_inertia is not None and with_inertia.speed_kmh is not None:
         mistakes.append(
             (
                 "yaw_inertia",
