@@ -166,28 +166,37 @@ def section_length(quick: bool) -> None:
 
 
 def section_widget(quick: bool) -> None:
+    """Kernel time of one slider move of the ten-car explorer, in parts: what
+    runs before the readout and the first redraw (critical speed, modes,
+    artists, redraw of the changed panels, Agg as the ipympl canvas renders),
+    then the deferred root locus and its panel's redraw."""
     s = "4-widget"
-    try:
-        import matplotlib
+    import matplotlib
 
-        matplotlib.use("Agg")
-        from railstab.widgets import StabilityExplorer
+    matplotlib.use("Agg")
+    from railstab.explorer import StabilityExplorer
 
-        explorer = StabilityExplorer(None, 10, backend="agg")
-        values = [0.030, 0.035, 0.040, 0.045] if not quick else [0.035, 0.040]
-        times = []
-        for lam in values:
-            t = time.perf_counter()
-            explorer.set(lam=lam)
-            times.append(time.perf_counter() - t)
-        emit(s, "what", "railstab.widgets.StabilityExplorer.set(lam=...) with the Agg backend, 10 cars")
-        emit(s, "slider_update_s", f"median {np.median(times):.3f}, max {max(times):.3f}")
-        emit(s, "last_timings", {k: round(v, 4) for k, v in explorer.timings.items()})
-    except Exception as exc:  # the widget module is optional here: time what a slider move needs
-        model = rs.Trainset(rs.baseline(), 10)
-        t, _ = best_of(lambda: (rs.modes(model, rs.ms(300.0)), rs.critical_speed(model)), 3)
-        emit(s, "what", f"railstab.widgets not usable ({type(exc).__name__}: {exc}); modes + critical_speed at 10 cars")
-        emit(s, "slider_update_s", f"{t:.3f}")
+    explorer = StabilityExplorer(None, 10, backend="agg", root_locus="manual")
+    n = 2 if quick else 5
+    moves = {
+        "lam": [explorer.params.lam + 0.0005 * (i + 1) for i in range(n)],
+        "C_jt": [explorer.params.C_jtf + 1e4 * (i + 1) for i in range(n)],
+        "speed_kmh": [300.0 + 5.0 * (i + 1) for i in range(n)],
+    }
+    emit(s, "what", "railstab.explorer.StabilityExplorer(None, 10, backend='agg').set(...), one new value per move")
+    for name, values in moves.items():
+        parts: dict[str, list[float]] = {}
+        for value in values:
+            timings = dict(explorer.set(**{name: value}).timings)
+            if name != "speed_kmh":
+                t = time.perf_counter()
+                explorer.update_root_locus()
+                timings["deferred_locus_and_redraw"] = time.perf_counter() - t
+            for key, seconds in timings.items():
+                parts.setdefault(key, []).append(seconds)
+        emit(s, f"{name}_median_s", {k: round(float(np.median(v)), 4) for k, v in parts.items()})
+        emit(s, f"{name}_panels_redrawn", explorer.redrawn)
+    explorer.close()
 
 
 def main(argv: list[str] | None = None) -> int:
