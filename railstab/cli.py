@@ -249,7 +249,7 @@ def _cmd_critical_speed(args: argparse.Namespace) -> tuple[list[str], tuple[str,
 
 
 def _cmd_modes(args: argparse.Namespace) -> tuple[list[str], tuple[str, ...]]:
-    speed = _speed_kmh(args.speed, "--speed")
+    speed = _speed_kmh(args.speed, f"--speed {args.speed!r}")
     model = _model_from_args(args)
     result = modes(model, ms(speed))
     notes = tuple(getattr(result, "warnings", ()))
