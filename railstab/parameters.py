@@ -367,23 +367,24 @@ def plausible_range(name: str) -> PlausibleRange:
     return next(f.metadata["plausible"] for f in dataclasses.fields(Parameters) if f.name == name)
 
 
-def _read_bounded(path: Path) -> str:
+def _read_bounded(path: Path, name: str) -> str:
     """The text of ``path``, read with at most :data:`MAX_FILE_BYTES` + 1 bytes."""
     try:
         with open(path, "rb") as handle:
             raw = handle.read(MAX_FILE_BYTES + 1)
-    except OSError as exc:
-        raise ParameterError(f"cannot read parameter file {str(path)!r}: {exc.strerror or exc}") from None
+    except (OSError, ValueError) as exc:  # ValueError: a NUL character in the path
+        reason = getattr(exc, "strerror", None) or exc
+        raise ParameterError(f"cannot read parameter file {name!r}: {reason}") from None
     if len(raw) > MAX_FILE_BYTES:
         raise ParameterError(
-            f"parameter file {str(path)!r} is larger than the limit of {MAX_FILE_BYTES} bytes (1 MiB); "
+            f"parameter file {name!r} is larger than the limit of {MAX_FILE_BYTES} bytes (1 MiB); "
             "a complete parameter file is about 5 kB"
         )
     try:
         return raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise ParameterError(
-            f"parameter file {str(path)!r} is not UTF-8 text (byte {exc.start}); a TOML file is expected"
+            f"parameter file {name!r} is not UTF-8 text (byte {exc.start}); a TOML file is expected"
         ) from None
 
 
@@ -398,15 +399,16 @@ def load_toml(path: str | Path, *, fill_from_baseline: bool = True) -> Parameter
     raises :class:`~railstab.errors.ParameterError` (a :class:`ValueError`)
     naming the file and the key.
     """
+    name = str(path)  # as given: Path() would drop a trailing slash
     path = Path(path)
-    text = _read_bounded(path)
+    text = _read_bounded(path, name)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"parameter file {str(path)!r} is not valid TOML: {exc}") from None
+        raise ParameterError(f"parameter file {name!r} is not valid TOML: {exc}") from None
     except RecursionError:
         raise ParameterError(
-            f"parameter file {str(path)!r}: arrays or tables are nested too deeply to read; "
+            f"parameter file {name!r}: arrays or tables are nested too deeply to read; "
             "a parameter file holds plain 'name = number' lines"
         ) from None
     if set(data) == {"parameters"} and isinstance(data["parameters"], dict):
@@ -415,16 +417,16 @@ def load_toml(path: str | Path, *, fill_from_baseline: bool = True) -> Parameter
     for key, value in data.items():
         if isinstance(value, dict):
             raise ParameterError(
-                f"parameter file {str(path)!r}: key {_short(key)} is a table; a number is expected"
+                f"parameter file {name!r}: key {_short(key)} is a table; a number is expected"
             )
         if isinstance(value, list):
             raise ParameterError(
-                f"parameter file {str(path)!r}: key {_short(key)} is an array; a number is expected"
+                f"parameter file {name!r}: key {_short(key)} is an array; a number is expected"
             )
     try:
         params = Parameters.from_dict(data, fill_from_baseline=fill_from_baseline)
     except ParameterError as exc:
-        raise ParameterError(f"parameter file {str(path)!r}: {exc}") from None
+        raise ParameterError(f"parameter file {name!r}: {exc}") from None
     missing = [n for n in Parameters.names() if n not in data]
     if missing:
         import warnings
@@ -432,7 +434,7 @@ def load_toml(path: str | Path, *, fill_from_baseline: bool = True) -> Parameter
         shown = ", ".join(missing[:8]) + (f" and {len(missing) - 8} more" if len(missing) > 8 else "")
         warnings.warn(
             BaselineFillWarning(
-                f"parameter file {str(path)!r} does not set {len(missing)} parameters; "
+                f"parameter file {name!r} does not set {len(missing)} parameters; "
                 f"Table 2 values were used for {shown}"
             ),
             stacklevel=2,
