@@ -16,7 +16,7 @@ Speeds on the command line are km/h.  Exit status:
 Any other exception is a bug of railstab and is shown with its traceback.
 
 Limits (each refused with status 2 and a line that names it; see
-``docs/edge-cases.md``): :data:`MAX_CARS` cars, speeds from
+``docs/edge-cases.md``): ``railstab.models.MAX_CARS`` cars, speeds from
 :data:`MIN_SPEED_KMH` to :data:`MAX_SPEED_KMH`, at most
 :data:`MAX_GRID_POINTS` points of the critical-speed search grid, at most as
 many ``--workers`` as cores, parameter files up to
@@ -38,18 +38,13 @@ from typing import Any, TextIO
 import numpy as np
 
 from . import __version__
-from . import models as _models
 from .analysis import DEFAULT_SCAN_STEP, METHODS, critical_speed, modes, ms
 from .errors import InputError, LimitError
-from .models import MODEL_NAMES, LateralModel, build_model
+from .models import MAX_CARS, MODEL_NAMES, LateralModel, build_model
 from .parameters import BaselineFillWarning, baseline, load_toml, parameter_info
 
 __all__ = ["main", "UsageError", "MAX_CARS", "MAX_SPEED_KMH", "MIN_SPEED_KMH", "MAX_GRID_POINTS", "max_workers"]
 
-#: Largest ``--cars``: the library's ``railstab.models.MAX_CARS`` when it has
-#: one, else 200 (a 200-car consist, 1808 DOF, takes about 0.5 GB to assemble
-#: and about 13 s to search).
-MAX_CARS: int = int(getattr(_models, "MAX_CARS", 200))
 #: Highest speed on the command line (km/h): 170 times the speed record of
 #: 574.8 km/h; beyond it the numbers say nothing about a railway vehicle.
 MAX_SPEED_KMH = 1e5
@@ -57,7 +52,10 @@ MAX_SPEED_KMH = 1e5
 #: 1/V and stays finite.
 MIN_SPEED_KMH = 0.01
 #: Most points of the critical-speed search grid (spacing
-#: ``railstab.analysis.DEFAULT_SCAN_STEP``, 100 km/h): 50-600 km/h needs 7.
+#: ``railstab.analysis.DEFAULT_SCAN_STEP``, 100 km/h) on the command line:
+#: 50-600 km/h needs 7, the widest range the speed limits allow 1001.  The
+#: library's own limit (``railstab.analysis.MAX_GRID_POINTS``) is larger; the
+#: command line keeps a run of ``critical-speed`` to minutes.
 MAX_GRID_POINTS = 1001
 
 

@@ -34,7 +34,7 @@ def test_cars_limit(capsys):
 def test_cars_limit_follows_the_library():
     import railstab.models as models
 
-    assert cli.MAX_CARS == getattr(models, "MAX_CARS", 200)
+    assert cli.MAX_CARS == models.MAX_CARS == 300
 
 
 def test_workers_limit_is_the_cores(capsys):
