@@ -106,7 +106,7 @@ ROT_STIFF = PlausibleRange(0.0, 1e10, why="0 leaves the spring out")
 DAMP = PlausibleRange(0.0, 1e8, why="0 leaves the damper out")
 ROT_DAMP = PlausibleRange(0.0, 1e9, why="0 leaves the damper out")
 # Kalker's coefficients of a railway wheel (Table 2: f_11 = 6.55e6 N)
-CREEP = PlausibleRange(0.0, 1e9, why="about 100 times Table 2's")
+CREEP = PlausibleRange(0.0, 1e9, why="about 150 times Table 2's f_11")
 CREEP_SPIN = PlausibleRange(0.0, 1e7, why="about 400 times Table 2's f_12")
 CREEP_SPIN2 = PlausibleRange(0.0, 1e6, why="Table 2 has 0")
 # conicity and the contact-geometry coefficients: worn profiles reach 0.4-0.5
