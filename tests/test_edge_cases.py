@@ -104,3 +104,16 @@ def test_untrustworthy_sign_is_reported(base):
 
 def test_baseline_results_carry_no_warning(ten_car_result):
     assert ten_car_result.warnings == ()
+
+
+def test_meaningless_values_of_the_issue_are_not_passed_without_a_word(base):
+    """Issue 16, item 7: conicity 10 is used with a warning that names the
+    range; a wheel radius of 1e300 m is refused (its products overflow)."""
+    from railstab.errors import ParameterError, ParameterWarning
+
+    with pytest.warns(ParameterWarning, match=r"'lam' = 10.0 is outside its plausible range 0 to 0.5"):
+        assert base.replace(lam=10.0).lam == 10.0
+    with pytest.raises(ParameterError, match=r"'r_0' = 1e\+300.*<= 1e\+20"):
+        base.replace(r_0=1e300)
+    with pytest.warns(ParameterWarning, match=r"'r_0' = 3.0 m is outside its plausible range 0.1 to 2 m"):
+        base.replace(r_0=3.0)
