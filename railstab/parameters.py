@@ -114,7 +114,7 @@ SLOPE = PlausibleRange(0.0, 0.5, why="new profiles 0.02-0.2, worn ones up to abo
 ANGLE = PlausibleRange(-0.5, 0.5, why="a tread contact angle")
 LOAD = PlausibleRange(0.0, 1e6, why="heavy haul is about 2e5 N per wheel")
 RADIUS = PlausibleRange(0.1, 2.0, why="railway wheels are 0.15 to 0.65 m")
-GAUGE = PlausibleRange(0.2, 1.0, why="track gauges 0.4 m to 1.676 m, and more")
+GAUGE = PlausibleRange(0.15, 1.1, why="track gauges from 381 mm (minimum gauge) to 2140 mm (Brunel's broad gauge)")
 SEMI_WIDTH = PlausibleRange(0.1, 2.0, why="within a vehicle's width")
 CAR_LENGTH = PlausibleRange(0.0, 50.0, why="within a car's length")
 TRUCK_LENGTH = PlausibleRange(0.0, 5.0, why="within a truck's length")

@@ -146,7 +146,7 @@ def test_baseline_is_plausible():
         ("r_0", 0.05, "0.1 to 2 m"),
         ("m_t", 1e-4, "0.001 to 1e+06 kg"),
         ("k_py", 1e16, "0 to 1e+09 N/m"),
-        ("a", 3.0, "0.2 to 1 m"),
+        ("a", 3.0, "0.15 to 1.1 m"),
     ],
 )
 def test_implausible_values_warn_with_name_value_and_range(base, name, value, text):
