@@ -82,5 +82,5 @@ def test_cli_100_cars_zero_secondary_lateral_stiffness_gives_the_dense_answer(ca
     printed = json.loads(capsys.readouterr().out)
     dense = rs.critical_speed(rs.Trainset(rs.baseline().replace(k_sy=0.0), 100), method="dense")
     assert printed["outcome"] == "critical"
-    assert abs(printed["speed"] - dense.speed) * 3.6 <= TOLERANCE_KMH + 1e-6
+    assert abs(printed["critical_speed_kmh"] - dense.speed_kmh) <= TOLERANCE_KMH + 1e-6
     assert np.isclose(printed["frequency_hz"], dense.frequency_hz, rtol=1e-3)
