@@ -9,8 +9,12 @@ Speeds on the command line are km/h.  Exit status:
 - 2: bad input (an argument, a parameter, a parameter file, a request beyond
   a limit): one line ``railstab: error: ...`` naming the input, its value and
   what is allowed, never a traceback;
-- 1: the output could not be written (a full disk, a closed or read-only
-  output): one line naming the error;
+  Also 2, with one line saying what is wrong: numpy's "Singular matrix"
+  (parameters far outside their plausible ranges make M singular in double
+  precision) and a ``MemoryError``;
+- 1: the output could not be written (standard output, or the files of
+  ``reproduce``: a full disk, a closed or read-only output): one line
+  naming the error;
 - 130: interrupted.
 
 Any other exception is a bug of railstab and is shown with its traceback.
