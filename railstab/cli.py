@@ -59,7 +59,7 @@ MIN_SPEED_KMH = 0.01
 #: ``railstab.analysis.DEFAULT_SCAN_STEP``, 100 km/h) on the command line:
 #: 50-600 km/h needs 7, the widest range the speed limits allow 1001.  The
 #: library's own limit (``railstab.analysis.MAX_GRID_POINTS``) is larger; the
-#: command line keeps a run of ``critical-speed`` to minutes.
+#: command line allows no more than its speed limits need.
 MAX_GRID_POINTS = 1001
 
 
