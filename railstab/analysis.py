@@ -1,7 +1,7 @@
 """Eigen-analysis of any railstab model: modes, root locus, critical speed,
 parameter sweeps.
 
-Conventions (design note, "Stability"): eigenvalues ``s`` of ``A(V)``;
+Conventions (docs/model.md, "Stability"): eigenvalues ``s`` of ``A(V)``;
 frequency ``|Im s| / 2π`` in Hz; damping ratio ``−Re s / |s|``; the
 structural zero roots (:mod:`railstab.neutral`) are neutral and are reported
 but not counted when judging stability.  Speeds are in m/s in this API; results also
@@ -90,7 +90,7 @@ def _eig(model: LateralModel, speed: float, vectors: bool):
 def modes(model: LateralModel, speed: float) -> ModalResult:
     """Every eigenvalue and mode of ``model`` at ``speed`` (m/s).
 
-    Solves the eigenproblem of the state matrix ``A(V)`` (design note,
+    Solves the eigenproblem of the state matrix ``A(V)`` (docs/model.md,
     "Equations of motion") and reports frequency, damping ratio and the
     displacement part of each eigenvector.
     """

@@ -39,8 +39,6 @@ import warnings
 from collections.abc import Iterable, Sequence
 from typing import Any, TextIO
 
-import numpy as np
-
 from . import __version__
 from .analysis import DEFAULT_SCAN_STEP, METHODS, critical_speed, modes, ms
 from .errors import InputError, LimitError
@@ -400,18 +398,12 @@ def _silence_stdout() -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status (0, 1, 2 or 130, see the module docstring)."""
-    from threadpoolctl import threadpool_limits
-
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            # one BLAS thread: the matrices have a few hundred rows, where threads
-            # only contend for the cores (measured several times slower on a
-            # loaded 2-core machine); `reproduce` starts its own worker processes
-            with threadpool_limits(limits=1, user_api="blas"):
-                lines, notes = args.run(args)
+            lines, notes = args.run(args)
         _report_warnings(caught, notes)
         try:
             _write(lines)
@@ -423,16 +415,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     except InputError as exc:
         _say("error", str(exc))
-        return 2
-    except np.linalg.LinAlgError as exc:
-        # numpy's "Singular matrix" names no input: the inputs that give it are parameter
-        # values whose sizes differ by some 16 orders of magnitude or more (heights of 1e20 m
-        # beside masses of tonnes make M singular in double precision)
-        _say(
-            "error",
-            f"the model's matrices are singular in double precision for these parameters ({exc}); "
-            "values many orders of magnitude outside their plausible ranges (`railstab params`) do this",
-        )
         return 2
     except MemoryError:
         _say("error", "not enough memory for this request; ask for fewer cars or a narrower --range")

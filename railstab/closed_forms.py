@@ -1,6 +1,6 @@
 """Closed forms of the simple models, and the limit models they describe.
 
-The formulas of the design note ("Wheelset") that every test, exercise and
+The formulas of ``docs/model.md`` ("Wheelset") that every test, exercise and
 notebook compares the assembled models with:
 
 * the kinematic (Klingel) frequency of a free wheelset,
@@ -19,8 +19,12 @@ the formula can be put side by side.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import warnings
+from collections.abc import Iterator
 
+from .errors import ParameterWarning
 from .models import Truck, Wheelset
 from .parameters import Parameters
 
@@ -70,15 +74,25 @@ def yaw_spring_bound(params: Parameters) -> float:
     return 2 * p.f_33 * math.sqrt(p.a**3 * p.lam / p.r_0)
 
 
+@contextlib.contextmanager
+def _limit_model() -> Iterator[None]:
+    """The limit models scale creep and stiffness far past the plausible
+    ranges on purpose (that is the limit): no ParameterWarning for them."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterWarning)
+        yield
+
+
 def free_wheelset(params: Parameters, creep_scale: float = 1e3) -> Wheelset:
     """A wheelset with no suspension and only the creep of f_11 and f_33,
     both scaled by ``creep_scale``: its kinematic root tends to
     :func:`klingel_frequency` as the creep grows."""
-    return Wheelset(
-        params.replace(
-            f_11=params.f_11 * creep_scale, f_33=params.f_33 * creep_scale, **_NO_PRIMARY, **_PURE_CREEP
+    with _limit_model():
+        return Wheelset(
+            params.replace(
+                f_11=params.f_11 * creep_scale, f_33=params.f_33 * creep_scale, **_NO_PRIMARY, **_PURE_CREEP
+            )
         )
-    )
 
 
 def rigid_truck(params: Parameters, creep_scale: float = 1e3, stiffness_scale: float = 1e6) -> Truck:
@@ -86,6 +100,11 @@ def rigid_truck(params: Parameters, creep_scale: float = 1e3, stiffness_scale: f
     creep scaled by ``creep_scale`` and no secondary suspension: its
     kinematic root tends to :func:`rigid_truck_frequency`."""
     p = params
+    with _limit_model():
+        return _rigid_truck(p, creep_scale, stiffness_scale)
+
+
+def _rigid_truck(p: Parameters, creep_scale: float, stiffness_scale: float) -> Truck:
     return Truck(
         p.replace(
             f_11=p.f_11 * creep_scale,

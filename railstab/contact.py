@@ -53,7 +53,7 @@ contact, in two steps.
    :data:`KALKER_TABLE` and interpolated by :func:`kalker_coefficients`.
 
 The paper's notation is kept: ``f_33`` longitudinal, ``f_11`` lateral,
-``f_12`` lateral/spin, ``f_22`` spin (design note, "Wheelset").
+``f_12`` lateral/spin, ``f_22`` spin (docs/model.md, "Wheelset").
 
 Main entry points: :func:`creep_coefficients` (any wheel and rail),
 :func:`contact_from_parameters` (the wheel of a :class:`~railstab.Parameters`

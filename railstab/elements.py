@@ -1,13 +1,13 @@
 """Element-level assembly: bodies, spring-damper elements and wheel-rail contact.
 
-Each element adds its quadratic form to the system matrices (design note,
+Each element adds its quadratic form to the system matrices (docs/model.md,
 "Equations of motion"):
 
 * a body whose velocity component is ``h·q'`` adds ``m h hᵀ`` to ``M``;
 * a spring ``k`` and damper ``c`` acting on the deflection ``g·q`` add
   ``k g gᵀ`` to ``K_s`` and ``c g gᵀ`` to ``C_s``;
 * a wheelset's contact with the rails adds the creep, gravitational and
-  gyroscopic terms of the design note's wheelset equations.
+  gyroscopic terms of docs/model.md's wheelset equations.
 
 Kinematics are linear maps from the generalised coordinates ``q`` to a body's
 lateral displacement ``y``, yaw ``ψ`` and roll ``φ``; a point at
@@ -84,7 +84,7 @@ class Body:
 class SystemParts:
     """The speed-independent parts of ``M q'' + C(V) q' + K q = 0``.
 
-    ``C(V) = C_s + C_cr / V + V G`` and ``K = K_s + K_cr + K_g`` (design note).
+    ``C(V) = C_s + C_cr / V + V G`` and ``K = K_s + K_cr + K_g`` (docs/model.md).
     """
 
     M: np.ndarray
@@ -167,7 +167,7 @@ class Assembly:
         gyroscopics of one wheelset whose lateral and yaw coordinates are
         ``q[y]`` and ``q[yaw]``.
 
-        Implements the wheelset equations of the design note (Kalker's linear
+        Implements the wheelset equations of docs/model.md (Kalker's linear
         law with the linearised creepages of both wheels)::
 
             C_cr = [[2 f_11, 2 f_12], [-2 f_12, 2 (f_33 a² + f_22)]]

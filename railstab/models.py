@@ -1,8 +1,7 @@
 """Linear lateral models: wheelset, truck, conventional vehicle, trainset.
 
 All four share one interface (:class:`LateralModel`) and are assembled from
-the same elements (:mod:`railstab.elements`), following the design note
-``shared/design/model.md`` and the paper's Section 3:
+the same elements (:mod:`railstab.elements`), following ``docs/model.md`` and the paper's Section 3:
 
 ==============  =====  ==================================================
 model           DOF    what it is
@@ -26,7 +25,7 @@ from functools import cached_property
 import numpy as np
 
 from .elements import Assembly, Body, SystemParts
-from .errors import InputError, LimitError
+from .errors import InputError, LimitError, ParameterError
 from .neutral import NeutralRoots, neutral_roots
 from .parameters import Parameters, baseline
 
@@ -50,7 +49,7 @@ MAX_CARS = 300
 TRUCK_DOF = ("w1.y", "w1.yaw", "w2.y", "w2.yaw", "y", "yaw", "roll")
 
 # Lateral coordinates by the body they belong to, recognised from the DOF
-# labels of the design note (``t3.w1.y``, ``t3.y``, ``j4.y``, ``c1.y``; the
+# labels of docs/model.md (``t3.w1.y``, ``t3.y``, ``j4.y``, ``c1.y``; the
 # single-wheelset model's ``w1.y``).
 LATERAL_PATTERNS: dict[str, re.Pattern[str]] = {
     "wheelsets": re.compile(r"^(?:t\d+\.)?w\d+\.y$"),
@@ -183,7 +182,15 @@ class LateralModel:
 
     @cached_property
     def _M_inv(self) -> np.ndarray:
-        return np.linalg.inv(self.parts.M)
+        try:
+            return np.linalg.inv(self.parts.M)
+        except np.linalg.LinAlgError:
+            # only parameter values some 16 orders of magnitude apart do this
+            # (heights or lengths of 1e20 m beside masses of tonnes)
+            raise ParameterError(
+                f"the mass matrix of {self!r} is singular in double precision: the masses, inertias, heights "
+                "and lengths are too many orders of magnitude apart (see their plausible ranges, `railstab params`)"
+            ) from None
 
     @cached_property
     def _M_inv_K(self) -> np.ndarray:
@@ -254,7 +261,7 @@ def _wheelset_body(asm: Assembly, iy: int, iyaw: int, p: Parameters, name: str) 
 
 def _primary_suspension(asm: Assembly, wheelset: Body, frame: Body, x_w: float, p: Parameters) -> None:
     """Two axle boxes at ``y = ±b``, each with longitudinal, lateral and
-    vertical spring-dampers (design note, "Truck")."""
+    vertical spring-dampers (docs/model.md, "Truck")."""
     for _side in (+1, -1):
         # the sign of the box (±b) drops out of every quadratic form
         asm.spring_damper(p.k_px, p.C_px, p.b * (wheelset.yaw - frame.yaw))
@@ -307,7 +314,7 @@ class Wheelset(LateralModel):
     """One wheelset (lateral ``y``, yaw ``ψ``) in a truck frame held fixed,
     through its primary suspension (2 DOF).
 
-    Its equations are those of the design note, "Wheelset", plus the primary
+    Its equations are those of docs/model.md, "Wheelset", plus the primary
     stiffnesses ``2 k_py`` (lateral), ``2 k_px b²`` (yaw) and the vertical
     springs' roll coupling ``2 k_pz b² Γ²/a²`` (lateral).
     """
@@ -338,7 +345,7 @@ class Truck(LateralModel):
     ----------
     params : Parameters, optional
     end_truck_secondary_yaw : bool
-        Add the secondary springs' yaw resistance (design note's reading).
+        Add the secondary springs' yaw resistance (reading of docs/model.md).
     """
 
     name = "truck"
@@ -493,7 +500,7 @@ class Trainset(_Consist):
         Number of cars, >= 1.
     end_truck_secondary_yaw : bool
         Add the secondary springs' yaw resistance ``2 k_sz p²``, ``2 C_sz p²``
-        at the two end trucks (design note's reading of the paper).
+        at the two end trucks (reading of docs/model.md of the paper).
     """
 
     name = "trainset"

@@ -990,7 +990,7 @@ def _report(rep: Reproduction, writer: Writer, files: list[Path], wall_compute: 
     # --- Table 3
     doc.h(2, "Table 3: influence of conicity")
     doc.p(
-        "Only λ changes, Δ and Γ keep their Table 2 values (design note); the last columns are the alternative "
+        "Only λ changes, Δ and Γ keep their Table 2 values (docs/model.md); the last columns are the alternative "
         "λ = Δ = Γ (`table3.csv`)."
     )
     rows = []

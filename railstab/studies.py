@@ -590,8 +590,8 @@ def table3(
 ) -> SweepResult:
     """Table 3: critical speed, frequency and largest element against conicity.
 
-    Only λ changes (design note); with ``alternative`` λ, Δ and Γ are set to
-    the same value, the reading the design note asks to show beside it.
+    Only λ changes (docs/model.md); with ``alternative`` λ, Δ and Γ are set to
+    the same value, the reading docs/model.md asks to show beside it.
     """
     names = ("lam", "Delta", "Gamma") if alternative else ("lam",)
     return sweep(trainset_builder(n_cars), names, conicities, params=params, executor=executor)

@@ -18,7 +18,7 @@ def oscillatory_frequencies(result):
 
 def test_klingel_frequency_in_large_creep_limit(base):
     klingel = cf.klingel_frequency(base, V_311)
-    assert klingel == pytest.approx(3.83, abs=0.005)  # design note and paper Section 5.1
+    assert klingel == pytest.approx(3.83, abs=0.005)  # docs/model.md and paper Section 5.1
     errors = []
     for scale in (1e1, 1e2, 1e3):
         f = oscillatory_frequencies(rs.modes(cf.free_wheelset(base, scale), V_311))[0]
@@ -36,7 +36,7 @@ def test_zero_conicity_has_no_kinematic_oscillation(base):
 def test_rigid_truck_kinematic_frequency(base):
     """Rigid two-axle truck: V/(2π) √(λ / (r_0 a (1 + (f_11/f_33) d²/a²)))."""
     target = cf.rigid_truck_frequency(base, V_311)
-    assert target == pytest.approx(2.06, abs=0.005)  # design note
+    assert target == pytest.approx(2.06, abs=0.005)  # docs/model.md
     result = rs.modes(cf.rigid_truck(base), V_311)
     low = np.abs(result.eigenvalues) < 100.0
     f = result.frequencies_hz[low & (result.frequencies_hz > 0.1)]

@@ -1,4 +1,4 @@
-"""The symbolic derivation (railstab.symbolic) against the design note and the numeric assembly."""
+"""The symbolic derivation (railstab.symbolic) against docs/model.md and the numeric assembly."""
 
 from __future__ import annotations
 
@@ -75,11 +75,11 @@ def relative_difference(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.linalg.norm(a - b) / scale) if scale > 0 else float(np.linalg.norm(a))
 
 
-# --- design note, term by term ----------------------------------------------------
+# --- docs/model.md, term by term ----------------------------------------------------
 
 
 def design_note_wheelset(model: symbolic.SymbolicModel) -> list[sp.Expr]:
-    """The design note's wheelset equations, written out literally (lhs − rhs)."""
+    """The docs/model.md's wheelset equations, written out literally (lhs − rhs)."""
     s = model.symbols
     m_w, I_wx, I_wy, I_wz, Gamma, a, r_0, V = (
         s[n] for n in ("m_w", "I_wx", "I_wy", "I_wz", "Gamma", "a", "r_0", "V")

@@ -4,14 +4,14 @@ The equations of every railstab model are derived here from element
 energies, independently of the numeric assembly (:mod:`railstab.models`):
 own kinematics, own energies, Lagrange's equations.  The derived matrices
 are the same ``M, C_s, C_cr, G, K_s, K_cr, K_g`` as the numeric models'
-``parts`` (design note ``shared/design/model.md``, "Equations of motion")::
+``parts`` (``docs/model.md``, "Equations of motion")::
 
     M q'' + (C_s + C_cr/V + V G) q' + (K_s + K_cr + K_g) q = 0
 
 Public API
 ----------
 :func:`derive` (model, n_cars=1, end_truck_secondary_yaw=True) -> :class:`SymbolicModel`
-    Models ``"free_wheelset"`` (the design note's wheelset equations, with
+    Models ``"free_wheelset"`` (docs/model.md's wheelset equations, with
     external ``F_y``, ``M_z``), ``"wheelset"``, ``"truck"``, ``"vehicle"``,
     ``"trainset"``.  Cached in-process (:func:`functools.cache`, an unbounded ``lru_cache``).
 :class:`SymbolicModel`
@@ -44,7 +44,7 @@ Matrix([
 
 In a notebook, ``symbolic.derive("truck")`` displays its equations, and
 ``IPython.display.Math(symbolic.equations_latex("free_wheelset"))`` the
-design note's wheelset equations.
+docs/model.md's wheelset equations.
 
 Modules: :mod:`~railstab.symbolic.symbols` (symbols, coordinates),
 :mod:`~railstab.symbolic.kinematics` (body kinematics),

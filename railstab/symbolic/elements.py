@@ -6,7 +6,7 @@ forces of one physical element, in the coordinates of the model it belongs
 to.  Nothing here knows about matrices: :mod:`railstab.symbolic.lagrange`
 turns the elements into equations of motion.
 
-Element by element (design note sections in brackets):
+Element by element (docs/model.md sections in brackets):
 
 * :func:`wheelset` — wheelset inertia with its roll ``φ_w = Γ y / a`` and
   spin ``Ω = V / r_0`` ("Wheelset"), and its wheel-rail contact: creep forces
@@ -117,7 +117,7 @@ def rigid_body_inertia(name: str, body: RigidBody, mass: sp.Expr, I_x: sp.Expr, 
 def spring_damper(name: str, k: sp.Expr, c: sp.Expr, deflection: sp.Expr) -> Element:
     """A spring and a damper in parallel on ``deflection`` (linear in q).
 
-    ``V = ½ k δ²`` and ``D = ½ c δ'²`` (design note, "Equations of motion").
+    ``V = ½ k δ²`` and ``D = ½ c δ'²`` (docs/model.md, "Equations of motion").
     """
     rate = time_derivative(deflection)
     return Element(name, V=k * deflection**2 / 2, D=c * rate**2 / 2)
@@ -147,7 +147,7 @@ def _wheel_rail_contact(name: str, y: Coordinate, yaw: Coordinate) -> Element:
     spin = SPEED / P.r_0
     q_cr = {y.q: sp.S.Zero, yaw.q: sp.S.Zero}
     q_g = {y.q: sp.S.Zero, yaw.q: sp.S.Zero}
-    for s in (+1, -1):  # left wheel (upper sign in the design note), right wheel
+    for s in (+1, -1):  # left wheel (upper sign in docs/model.md), right wheel
         radius = P.r_0 + s * P.lam * y.q
         angle = P.delta_0 + s * P.Delta * y.q / P.a
         # creepages: slip velocity of the contact point over V
@@ -200,7 +200,7 @@ def _rename(element: Element, name: str, subs: dict[sp.Symbol, sp.Symbol]) -> El
 def wheelset(name: str, y: Coordinate, yaw: Coordinate) -> tuple[RigidBody, list[Element]]:
     """A wheelset on the rails: inertia, spin gyroscopics, creep and normal forces.
 
-    Implements the design note's "Wheelset" section.
+    Implements docs/model.md's "Wheelset" section.
 
     *Derived here*
 
@@ -217,7 +217,7 @@ def wheelset(name: str, y: Coordinate, yaw: Coordinate) -> tuple[RigidBody, list
       ``F_x = −f_33 ξ_x``, ``F_y = −f_11 ξ_y − f_12 ξ_sp``,
       ``M_z = f_12 ξ_y − f_22 ξ_sp`` at the contact points ``(0, ±a)`` of the
       yawing wheelset, the forces along the wheelset's own (yawed) axes; this
-      gives the design note's ``Q_y = F_yL + F_yR`` and
+      gives docs/model.md's ``Q_y = F_yL + F_yR`` and
       ``Q_ψ = a (F_xR − F_xL) + M_zL + M_zR``.  (Were the creep forces taken
       along the track axes instead, the static spin-creep forces ``±f_12 δ_0 /
       r_0`` that a nonzero δ_0 causes would add ``2 f_12 a δ_0 / r_0`` to the yaw
@@ -226,9 +226,9 @@ def wheelset(name: str, y: Coordinate, yaw: Coordinate) -> tuple[RigidBody, list
       ``∓W_app δ_L,R`` (``δ_L,R = δ_0 ± Δ y / a``) of the normal loads, along
       the rails' normals and so fixed to the track, at the same contact
       points: ``Q_y = −2 W_app Δ y / a`` and ``Q_ψ = 2 W_app a δ_0 sin ψ``, i.e.
-      the design note's stiffnesses ``2 W_app Δ / a`` and ``−2 W_app a δ_0``.
+      docs/model.md's stiffnesses ``2 W_app Δ / a`` and ``−2 W_app a δ_0``.
 
-    *Taken from the design note as stated*
+    *Taken from docs/model.md as stated*
 
     - The lateral and spin creepages ``ξ_y = y'/V − ψ`` and
       ``ξ_sp = ψ'/V ∓ δ_L,R / r_0`` (a fuller contact kinematics adds small
@@ -268,7 +268,7 @@ def primary_suspension(name: str, wheelset_body: RigidBody, frame: RigidBody, x_
     ``(x_w, ±b, −h_4)`` (the lateral spring sits ``h_4`` below the frame cg)
     with longitudinal ``k_px, C_px``, lateral ``k_py, C_py`` and vertical
     ``k_pz, C_pz`` spring-dampers on the x, y and z components of the relative
-    displacement (design note, "Truck"): ``±b (ψ_w − ψ_t)``,
+    displacement (docs/model.md, "Truck"): ``±b (ψ_w − ψ_t)``,
     ``y_w − (y_t + x_w ψ_t + h_4 φ_t)``, ``±b (φ_w − φ_t)``.
 
     Parameters
@@ -303,7 +303,7 @@ def truck(name: str, coords: list[Coordinate]) -> tuple[TruckBodies, list[Elemen
         ``"t1"`` ...
     coords : list of Coordinate
         The seven truck coordinates in the order ``w1.y, w1.yaw, w2.y, w2.yaw,
-        y, yaw, roll`` (design note, "Articulated trainset").
+        y, yaw, roll`` (docs/model.md, "Articulated trainset").
 
     Returns
     -------
@@ -325,7 +325,7 @@ def truck(name: str, coords: list[Coordinate]) -> tuple[TruckBodies, list[Elemen
 
 
 def carbody(name: str, car: RigidBody) -> Element:
-    """``½ m_c y_c'² + ½ I_cz ψ_c'² + ½ I_cx φ_c'²`` (design note, "Articulated trainset")."""
+    """``½ m_c y_c'² + ½ I_cz ψ_c'² + ½ I_cx φ_c'²`` (docs/model.md, "Articulated trainset")."""
     return rigid_body_inertia(name, car, P.m_c, P.I_cx, P.I_cz)
 
 
@@ -347,7 +347,7 @@ def secondary_springs(
     between a carbody and the truck under it.
 
     Vertically they act on ``±p (φ_c − φ_t)``.  With ``yaw`` (the end trucks,
-    the design note's reading of the paper's "yaw stiffness (N/m)") the same
+    the reading of docs/model.md of the paper's "yaw stiffness (N/m)") the same
     springs and dampers also act longitudinally, on ``∓p (ψ_c − ψ_t)``, which
     is the yaw resistance ``2 k_sz p²``, ``2 C_sz p²``.
 

@@ -1,4 +1,4 @@
-"""Small-motion kinematics of the bodies (design note, "Axes and signs").
+"""Small-motion kinematics of the bodies (docs/model.md, "Axes and signs").
 
 x forward, y left, z up; yaw ψ about +z (nose left), roll φ about +x (left
 side up).  A body is described by the lateral displacement, yaw and roll of
@@ -46,7 +46,7 @@ class RigidBody:
 
         Small rotations compose as a vector ``θ = (φ, 0, ψ)`` (no pitch in the
         lateral model), and ``Δr = (0, y_cg, 0) + θ × r`` to first order, which
-        gives the design note's rules: a point ``x`` ahead moves laterally by
+        gives docs/model.md's rules: a point ``x`` ahead moves laterally by
         ``x ψ``, a point ``h`` above by ``−h φ``, a point ``y`` to the left moves
         forward by ``−y ψ`` and up by ``y φ``.
 
@@ -129,7 +129,7 @@ def carbody_from_joints(y_front: sp.Expr, y_rear: sp.Expr, phi: sp.Expr, name: s
     The lateral motion of the joint points ``S_f`` ahead of / ``h_f`` below
     and ``S_r`` behind / ``h_r`` below the cg are the joint coordinates;
     solving these two linear constraints for the cg lateral ``y_c`` and yaw
-    ``ψ_c`` gives the design note's
+    ``ψ_c`` gives docs/model.md's
 
     ``ψ_c = (y_Jf − y_Jr − (h_f − h_r) φ_c) / (S_f + S_r)``,
     ``y_c = y_Jf − S_f ψ_c − h_f φ_c``.

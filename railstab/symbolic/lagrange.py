@@ -1,6 +1,6 @@
-"""Lagrange's equations of the linear model, split into the design note's parts.
+"""Lagrange's equations of the linear model, split into docs/model.md's parts.
 
-For every coordinate ``q_i`` (design note, "Equations of motion")::
+For every coordinate ``q_i`` (docs/model.md, "Equations of motion")::
 
     d/dt ∂T/∂q_i' − ∂T/∂q_i + ∂V/∂q_i + ∂D/∂q_i' = Q_cr,i + Q_g,i
 
@@ -94,7 +94,7 @@ def lagrange_parts(
     ------
     AssertionError
         When an element's equations are not linear, or a term has no place
-        in the design note's form (e.g. a stiffness from ``T``, a speed
+        in docs/model.md's form (e.g. a stiffness from ``T``, a speed
         dependence outside ``C_cr / V`` and ``V G``).
     """
     index = {c.q: i for i, c in enumerate(coordinates)}

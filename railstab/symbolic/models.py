@@ -43,7 +43,7 @@ MODELS = ("free_wheelset", "wheelset", "truck", "vehicle", "trainset")
 
 _TRUCK_DOF = ("w1.y", "w1.yaw", "w2.y", "w2.yaw", "y", "yaw", "roll")
 
-#: External generalised forces of the free wheelset (the design note's right-hand sides).
+#: External generalised forces of the free wheelset (docs/model.md's right-hand sides).
 F_y, M_z = sp.symbols("F_y M_z")
 
 
@@ -66,7 +66,7 @@ class SymbolicModel:
     elements : tuple of Element
         Energies and generalised forces of every element.
     parts : mapping of str to sympy.ImmutableMatrix
-        ``M, C_s, C_cr, G, K_s, K_cr, K_g`` (design note, "Equations of motion").
+        ``M, C_s, C_cr, G, K_s, K_cr, K_g`` (docs/model.md, "Equations of motion").
     lagrange_lhs : mapping of str to sympy.Expr
         Left-hand side of each coordinate's Lagrange equation, as derived.
     external : mapping of str to sympy.Expr
@@ -333,7 +333,7 @@ def derive(model: str = "wheelset", n_cars: int = 1, end_truck_secondary_yaw: bo
     ----------
     model : {"free_wheelset", "wheelset", "truck", "vehicle", "trainset"}
         ``free_wheelset``: one wheelset on the rails, no suspension, with the
-        external forces ``F_y``, ``M_z`` (the design note's wheelset
+        external forces ``F_y``, ``M_z`` (docs/model.md's wheelset
         equations).  The others are the numeric models of
         :mod:`railstab.models`: ``wheelset`` (in a fixed truck frame through
         its primary suspension), ``truck`` (under a fixed carbody, connected as
@@ -343,7 +343,7 @@ def derive(model: str = "wheelset", n_cars: int = 1, end_truck_secondary_yaw: bo
         Number of cars of the trainset (ignored by the other models).
     end_truck_secondary_yaw : bool
         Add the secondary springs' yaw resistance at the end trucks (truck,
-        vehicle, trainset; design note, "Articulated trainset").
+        vehicle, trainset; docs/model.md, "Articulated trainset").
 
     Returns
     -------
