@@ -519,7 +519,7 @@ CanvasRenderingContext2D.prototype.drawImage = function (...args) {
 # every new figure image (the inline back-end replaces an <img>).
 OBSERVE = """(root) => {
     const rs = window.__rs;
-    rs.readout = []; rs.status = []; rs.draws = [];
+    for (const k of ['readout', 'status', 'draws']) rs[k].length = 0;
     const text = (el) => (el.innerText || el.textContent).replace(/\\s+/g, ' ').trim();
     const watch = (el, list) => new MutationObserver(() => list.push([performance.now(), text(el)]))
         .observe(el, {subtree: true, childList: true, characterData: true, attributes: true});
@@ -579,10 +579,10 @@ def _move(page, explorer, pattern, what: str) -> dict[str, float]:
     value = slider.locator(".widget-readout").first
     before_value = value.inner_text()
     before = page.evaluate("() => window.__rs.readout.length ? window.__rs.readout.at(-1)[1] : null")
-    before = before or explorer.locator(".railstab-readout").inner_text()
-    page.evaluate(
-        "() => { window.__rs.readout = []; window.__rs.status = []; window.__rs.draws = []; window.__rs.keys = []; }"
+    before = before or explorer.locator(".railstab-readout").evaluate(
+        "(el) => (el.innerText || el.textContent).replace(/\\s+/g, ' ').trim()"
     )
+    page.evaluate("() => { for (const k of ['readout', 'status', 'draws', 'keys']) window.__rs[k].length = 0; }")
     handle.focus()
     page.keyboard.press(MOVE_KEY)
     _wait_until(lambda: value.inner_text() != before_value, 10, f"{what}: the slider moving", interval=0.05)
@@ -664,8 +664,12 @@ def _check_fit(explorer, what: str) -> dict:
     sizes = explorer.evaluate(
         """(root) => {
             const out = root.closest('.jp-OutputArea-output') || root.parentElement;
-            const fig = root.querySelector('.jupyter-matplotlib-canvas-div canvas, .widget-output img');
-            const o = out.getBoundingClientRect(), f = fig.getBoundingClientRect();
+            // every panel: the figure is the box around all their images
+            const boxes = [...root.querySelectorAll('.jupyter-matplotlib-canvas-div canvas, .widget-output img')]
+                .map(e => e.getBoundingClientRect());
+            const o = out.getBoundingClientRect();
+            const f = {left: Math.min(...boxes.map(b => b.left)), right: Math.max(...boxes.map(b => b.right))};
+            f.width = f.right - f.left;
             const cut = [...root.querySelectorAll('button')]
                 .filter(b => b.offsetParent !== null && b.scrollWidth > b.clientWidth + 1)
                 .map(b => b.innerText);

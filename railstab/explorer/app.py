@@ -206,6 +206,7 @@ class StabilityExplorer:
         self._shown: tuple[Any, float] | None = None
         self._move_time: float | None = None
         self.redrawn: list[str] = []
+        self._locus_wanted: tuple[Any, LateralModel] | None = None
 
         if base.C_jtf != base.C_jtm:
             warnings.warn(
@@ -460,6 +461,10 @@ class StabilityExplorer:
         t2 = time.perf_counter()
         self.redrawn = self._panels.redraw(model.n_dof)
         t3 = time.perf_counter()
+        if self._locus_wanted is not None:
+            # after the redraw, so that the worker does not compete with it
+            self._compute_locus_later(*self._locus_wanted)
+            self._locus_wanted = None
         self.stats["shown"] += 1
         self.timings.update(artists=t2 - t1, redraw=t3 - t2, total=t3 - t0)
         if self._move_time is not None:
@@ -624,8 +629,8 @@ class StabilityExplorer:
             policy == "auto" and self.analyses.estimated_locus_seconds(model.n_dof) <= self.locus_budget_s
         ):
             self._compute_locus_now(key)
-        elif policy == "auto":
-            self._compute_locus_later(key, model)
+        elif policy == "auto" and self.background and self.jobs.loop() is not None:
+            self._locus_wanted = (key, model)
 
     def _compute_locus_later(self, key: Any, model: LateralModel) -> bool:
         """Compute the locus in a worker thread and put it on the plot from
@@ -658,7 +663,7 @@ class StabilityExplorer:
     def _show_locus(self) -> None:
         key = self._shown[0] if self._shown is not None else self._key()
         outdated = self._locus_key != key
-        coming = outdated and self.jobs.busy.get("locus")
+        coming = outdated and (self._locus_wanted is not None or self.jobs.busy.get("locus"))
         # a locus on its way: the panel keeps the old one until it arrives
         # (one redraw of the panel, not two); otherwise it is dimmed
         if not coming and self._panels.changed("locus", (self._locus_key, key if not outdated else None)):
@@ -668,9 +673,7 @@ class StabilityExplorer:
             self.locus_plot.set_stale(outdated)
         if outdated:
             self.status.value = (
-                "<i>root locus outdated: computing…</i>"
-                if self.jobs.busy.get("locus")
-                else "<i>root locus outdated: press the button</i>"
+                "<i>root locus outdated: computing…</i>" if coming else "<i>root locus outdated: press the button</i>"
             )
         else:
             self.status.value = ""

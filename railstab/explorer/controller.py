@@ -12,14 +12,14 @@ work: a job is tagged with the *generation* of the slider state it was
 started for, and its answer is shown only if no slider has moved since.  One
 result job runs at a time; moves that arrive while it runs start nothing, and
 when it finishes the latest state is computed (if it is not known already), so
-a burst of moves costs at most two searches, not one per move.
+a burst of moves costs at most two searches, not one per move.  One worker
+thread runs every job, one at a time (see :class:`Jobs`).
 """
 
 from __future__ import annotations
 
 import asyncio
 import math
-import threading
 import time
 import warnings
 from collections import OrderedDict
@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from ..analysis import KMH, CriticalSpeedResult, ModalResult, RootLocus, critical_speed, modes, ms, root_locus
 from ..models import LateralModel
@@ -75,6 +76,14 @@ SLIDERS: dict[str, SliderSpec] = {
     "speed_kmh": SliderSpec("V speed (km/h)", 50.0, 600.0, 5.0, ".0f", ()),
     "n_cars": SliderSpec("n cars (–)", 1, 12, 1, "d", ()),
 }
+
+
+def _one_blas_thread() -> Any:
+    """BLAS limited to one thread for a whole job, by threadpoolctl in the
+    thread that computes.  The analysis limits BLAS itself, but measured in
+    the explorer's worker thread on the shared two-core machine, a ten-car
+    search took 0.5-11 s with that alone and 0.09 s inside this."""
+    return threadpool_limits(limits=1, user_api="blas")
 
 
 @dataclass
@@ -151,7 +160,9 @@ class Analyses:
         """Compute what is missing for ``key`` at ``speed`` (m/s); thread-safe
         towards the owner thread, which may look things up meanwhile."""
         out = Computed(key, speed)
-        with warnings.catch_warnings(record=True) as caught:
+        # one BLAS thread for the whole job, set in the thread that computes
+        # (see _one_blas_thread)
+        with _one_blas_thread(), warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             analysed = self.results.get(key)
             if analysed is None:
@@ -205,7 +216,8 @@ class Analyses:
     def compute_locus(self, key: Any, model: LateralModel) -> tuple[RootLocus, float]:
         """The root locus of ``model`` and the seconds it took (any thread)."""
         t0 = time.perf_counter()
-        locus = root_locus(model, ms(self.locus_speeds_kmh))
+        with _one_blas_thread():
+            locus = root_locus(model, ms(self.locus_speeds_kmh))
         return locus, time.perf_counter() - t0
 
     def store_locus(self, key: Any, locus: RootLocus, seconds: float) -> RootLocus:
@@ -239,16 +251,21 @@ class Jobs:
     ``generation`` counts slider states; :meth:`advance` starts a new one.
     :meth:`run` computes in a worker and calls ``done(generation, value)`` on
     the event loop's thread; the caller compares the generation with the
-    current one to know whether the answer is stale.  ``lane`` names a
-    one-thread queue: jobs of one lane run one after the other, different
-    lanes (results, root locus) run side by side.
+    current one to know whether the answer is stale.
+
+    There is one worker thread, and jobs run one after the other: two
+    CPU-bound Python threads (or one and the kernel drawing) would take turns
+    at the GIL, and on a loaded machine each turn waits for the operating
+    system to schedule the other thread -- measured on the shared two-core
+    machine, a search that takes 0.16 s alone took 3.9 s next to a second
+    one.  ``lane`` names the kind of job (``busy[lane]`` is True while one of
+    that kind is queued or running).
     """
 
     def __init__(self) -> None:
         self.generation = 0
-        self._executors: dict[str, ThreadPoolExecutor] = {}
-        self.busy: dict[str, bool] = {}
-        self._lock = threading.Lock()
+        self._executor: ThreadPoolExecutor | None = None
+        self.busy: dict[str, int] = {}
 
     def advance(self) -> int:
         self.generation += 1
@@ -274,10 +291,9 @@ class Jobs:
         exception)`` follows on ``loop``.  ``skip()``, checked when the job
         starts, drops it unrun (``done`` is then called with None)."""
         generation = self.generation
-        executor = self._executors.get(lane)
-        if executor is None:
-            executor = self._executors[lane] = ThreadPoolExecutor(max_workers=1, thread_name_prefix=f"railstab-{lane}")
-        self.busy[lane] = True
+        if self._executor is None:
+            self._executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="railstab-explorer")
+        self.busy[lane] = self.busy.get(lane, 0) + 1
 
         def job() -> None:
             value: Any
@@ -287,17 +303,17 @@ class Jobs:
                 value = exc
             loop.call_soon_threadsafe(self._finish, lane, done, generation, value)
 
-        executor.submit(job)
+        self._executor.submit(job)
 
     def _finish(self, lane: str, done: Callable[[int, Any], None], generation: int, value: Any) -> None:
-        self.busy[lane] = False
+        self.busy[lane] -= 1
         done(generation, value)
 
     @property
     def started(self) -> bool:
-        return bool(self._executors)
+        return self._executor is not None
 
     def close(self) -> None:
-        for executor in self._executors.values():
-            executor.shutdown(wait=False, cancel_futures=True)
-        self._executors.clear()
+        if self._executor is not None:
+            self._executor.shutdown(wait=False, cancel_futures=True)
+            self._executor = None

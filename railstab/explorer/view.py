@@ -253,7 +253,9 @@ class Canvas:
 
     def redraw(self) -> None:
         if self.backend == "widget":
-            self.figure.canvas.draw_idle()
+            # render and send the frame now; draw_idle would ask the page to
+            # ask the kernel for it, a round trip per panel
+            self.figure.canvas.draw()
         elif self.backend == "inline":
             assert self.output is not None
             image = Image(data=self.png(), format="png")
