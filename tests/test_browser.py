@@ -612,6 +612,8 @@ def _move(page, explorer, pattern, what: str) -> dict[str, float]:
         "readout": (new[0] - key) / 1000,
         "redraw": (max(rs["draws"]) - key) / 1000,
         "value": value.inner_text(),
+        "frames_s": [round((t - key) / 1000, 3) for t in rs["draws"]],
+        "status_s": [[round((t - key) / 1000, 3), text] for t, text in rs["status"]],
     }
 
 
@@ -771,7 +773,8 @@ def test_every_notebook_runs_clean_in_jupyterlab(binder_env, lab, browser, reque
         started = time.monotonic()
         name = Path(notebook).stem
         with _page(browser, f"lab-{name}", request) as page:
-            page.goto(f"{lab.url}lab/tree/{notebook}?token={lab.token}")
+            # reset: a fresh workspace, not the tabs (and kernels) of the last notebook
+            page.goto(f"{lab.url}lab/tree/{notebook}?reset&token={lab.token}")
             panel = page.locator(ACTIVE_PANEL)
             panel.locator(".jp-Notebook").wait_for(state="visible", timeout=120_000)
             _open_sidebar(page)

@@ -233,6 +233,7 @@ class StabilityExplorer:
             options=list(_MODE_OPTIONS),
             value=mode_at,
             description="mode panel:",
+            layout=widgets.Layout(width="auto"),
             tooltips=["the critical root, at the critical speed", "the least damped root at the slider speed V"],
             style={"description_width": "initial", "button_width": "auto"},
         )
@@ -462,7 +463,9 @@ class StabilityExplorer:
         self.redrawn = self._panels.redraw(model.n_dof)
         t3 = time.perf_counter()
         if self._locus_wanted is not None:
-            # after the redraw, so that the worker does not compete with it
+            # after the redraw: a worker computing next to this thread's
+            # drawing takes turns with it at the GIL, and on the loaded
+            # two-core machine that delayed the first frames by 0.5-1 s
             self._compute_locus_later(*self._locus_wanted)
             self._locus_wanted = None
         self.stats["shown"] += 1

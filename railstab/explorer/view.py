@@ -253,9 +253,15 @@ class Canvas:
 
     def redraw(self) -> None:
         if self.backend == "widget":
-            # render and send the frame now; draw_idle would ask the page to
-            # ask the kernel for it, a round trip per panel
-            self.figure.canvas.draw()
+            canvas = self.figure.canvas
+            if getattr(canvas, "syncing_data_url", True):
+                # no page has initialised the canvas yet: it asks for its
+                # first frame itself, once it knows its size
+                canvas.draw_idle()
+            else:
+                # render and send the frame now; draw_idle would ask the page
+                # to ask the kernel for it, a round trip per panel
+                canvas.draw()
         elif self.backend == "inline":
             assert self.output is not None
             image = Image(data=self.png(), format="png")
