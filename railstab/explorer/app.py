@@ -62,8 +62,11 @@ class StabilityExplorer:
     speed_range_kmh : tuple of float
         Search range of the critical speed, km/h.
     locus_speeds_kmh : sequence of float, optional
-        Speeds of the root locus, km/h; 15 speeds over the search range by
-        default (a modest grid keeps it cheap).
+        Speeds of the root locus, km/h; by default 12 speeds over the search
+        range (50 km/h apart over 50-600 km/h).  The locus shows how the
+        roots move; the critical speed comes from the search, not from this
+        grid, so a modest grid keeps the locus cheap (one eigen-solve with
+        vectors per speed, 0.02-0.03 s each for ten cars).
     root_locus : {"auto", "live", "manual"}
         When the root locus is recomputed after a parameter change:
         ``"live"`` in every update; ``"manual"`` only by
@@ -181,7 +184,7 @@ class StabilityExplorer:
         lo, hi = (float(v) for v in speed_range_kmh)
         if not 0 < lo < hi:
             raise ValueError(f"speed_range_kmh = {speed_range_kmh!r} is not allowed: 0 < low < high (km/h)")
-        speeds = np.linspace(lo, hi, 15) if locus_speeds_kmh is None else np.asarray(locus_speeds_kmh, float)
+        speeds = np.linspace(lo, hi, 12) if locus_speeds_kmh is None else np.asarray(locus_speeds_kmh, float)
         if speeds.ndim != 1 or speeds.size < 2 or np.any(np.diff(speeds) <= 0) or speeds[0] <= 0:
             raise ValueError("locus_speeds_kmh must be at least two increasing speeds > 0 (km/h)")
         if not (len(figsize) == 2 and all(math.isfinite(v) and v > 0 for v in figsize)):
