@@ -657,7 +657,12 @@ class StabilityExplorer:
             if key != self._key():
                 return
             self._set_locus(key, locus)
-            self._guarded(lambda: (self._show_locus(), self._panels.redraw(model.n_dof)))
+
+            def show() -> None:
+                self._show_locus()
+                self.redrawn = self._panels.redraw(model.n_dof)
+
+            self._guarded(show)
 
         # a job for parameters that are no longer current is skipped when its
         # turn comes, so a burst of moves costs one locus

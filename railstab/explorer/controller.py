@@ -158,7 +158,10 @@ class Analyses:
 
     def compute(self, key: Any, speed: float) -> Computed:
         """Compute what is missing for ``key`` at ``speed`` (m/s); thread-safe
-        towards the owner thread, which may look things up meanwhile."""
+        towards the owner thread, which may look things up meanwhile.  The
+        Python warnings raised meanwhile are recorded (``warnings`` of the
+        answer); ``warnings.catch_warnings`` is process-wide, so a warning
+        another thread raises during the job is recorded too."""
         out = Computed(key, speed)
         # one BLAS thread for the whole job, set in the thread that computes
         # (see _one_blas_thread)
@@ -217,7 +220,7 @@ class Analyses:
         """The root locus of ``model`` and the seconds it took (any thread)."""
         t0 = time.perf_counter()
         with _one_blas_thread():
-            locus = root_locus(model, ms(self.locus_speeds_kmh))
+            locus = root_locus(model, [ms(float(v)) for v in self.locus_speeds_kmh])
         return locus, time.perf_counter() - t0
 
     def store_locus(self, key: Any, locus: RootLocus, seconds: float) -> RootLocus:

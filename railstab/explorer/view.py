@@ -24,7 +24,7 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.text import Text
+from matplotlib.text import Annotation, Text
 
 from ..analysis import CriticalSpeedResult, ModalResult, kmh
 from ..models import lateral_groups
@@ -80,7 +80,7 @@ class ModePanel:
     lines : dict of str to Line2D
         ``wheelsets``, ``trucks``, ``joints``, ``carbodies``, ``yaw``,
         ``roll``; empty when the model has no such coordinate.
-    largest : Text
+    largest : Annotation
         The annotation of the largest element.
     title : Text
     which : str
@@ -98,7 +98,7 @@ class ModePanel:
         ax.set_xlabel("position x (m), forward positive, 0 at the leading truck")
         ax.set_ylabel("Re q (m or rad, largest = 1)")
         self.title: Text = ax.set_title("", fontsize="medium")
-        self.largest: Text = ax.annotate(
+        self.largest: Annotation = ax.annotate(
             "",
             xy=(0, 0),
             xytext=(0, 9),
@@ -185,12 +185,12 @@ def _ipympl_classes() -> tuple[type, type]:
     turn every later figure of an inline notebook into a widget."""
     if "ipympl" not in sys.modules:
         try:
-            previous = matplotlib.rcParams._get_backend_or_none()
+            previous = matplotlib.rcParams._get_backend_or_none()  # type: ignore[attr-defined]
         except AttributeError:  # pragma: no cover - matplotlib < 3.7
             previous = None
         import ipympl.backend_nbagg  # noqa: F401
 
-        if previous is not None and matplotlib.rcParams._get_backend_or_none() != previous:
+        if previous is not None and matplotlib.rcParams._get_backend_or_none() != previous:  # type: ignore[attr-defined]
             matplotlib.use(previous)
     from ipympl.backend_nbagg import Canvas as IpymplCanvas
     from ipympl.backend_nbagg import FigureManager
@@ -281,6 +281,7 @@ class Canvas:
         light compression halve the cost of an inline redraw.
         """
         canvas = self.figure.canvas
+        assert isinstance(canvas, FigureCanvasAgg)  # ipympl's canvas is one too
         canvas.draw()
         pixels = np.asarray(canvas.buffer_rgba())
         buffer = io.BytesIO()
@@ -289,7 +290,7 @@ class Canvas:
 
     def close(self) -> None:
         if self.backend == "widget":
-            self.figure.canvas.close()
+            self.figure.canvas.close()  # type: ignore[attr-defined] # an ipywidgets widget
 
 
 class Panels:
