@@ -257,12 +257,14 @@ class Jobs:
     current one to know whether the answer is stale.
 
     There is one worker thread, and jobs run one after the other: two
-    CPU-bound Python threads (or one and the kernel drawing) would take turns
-    at the GIL, and on a loaded machine each turn waits for the operating
-    system to schedule the other thread -- measured on the shared two-core
-    machine, a search that takes 0.16 s alone took 3.9 s next to a second
-    one.  ``lane`` names the kind of job (``busy[lane]`` is True while one of
-    that kind is queued or running).
+    CPU-bound Python threads (or one and the kernel drawing) take turns at
+    the GIL, and on a loaded machine each turn waits for the operating system
+    to schedule the other thread -- measured in the browser on the shared
+    two-core machine, a root locus computed while the kernel drew the other
+    panels delayed their frames by 0.5-1 s.  ``lane`` names the kind of job
+    (``busy[lane]`` counts the jobs of that kind queued or running; a lane
+
+    is not a thread of its own).
     """
 
     def __init__(self) -> None:
