@@ -249,7 +249,7 @@ class Analyses:
 
 
 class Jobs:
-    """Worker threads for the explorer, with stale work dropped.
+    """The explorer's worker thread, with stale work dropped.
 
     ``generation`` counts slider states; :meth:`advance` starts a new one.
     :meth:`run` computes in a worker and calls ``done(generation, value)`` on
@@ -263,7 +263,6 @@ class Jobs:
     two-core machine, a root locus computed while the kernel drew the other
     panels delayed their frames by 0.5-1 s.  ``lane`` names the kind of job
     (``busy[lane]`` counts the jobs of that kind queued or running; a lane
-
     is not a thread of its own).
     """
 
