@@ -27,14 +27,18 @@ from .parameters import Parameters, baseline, dump_toml, load_toml, parameter_in
 
 # Submodules loaded on first use, so that `import railstab` stays light
 # (sympy, matplotlib and ipywidgets are imported only by the parts that need them).
-_LAZY_SUBMODULES = ("closed_forms", "contact", "exercises", "plotting", "reproduce", "studies", "symbolic", "widgets")
+_LAZY_SUBMODULES = (
+    "closed_forms", "contact", "exercises", "explorer", "plotting", "reproduce", "studies", "symbolic", "widgets",
+)  # fmt: skip
 
 
 def __getattr__(name: str):
-    if name in _LAZY_SUBMODULES:
-        import importlib
+    import importlib
 
+    if name in _LAZY_SUBMODULES:
         return importlib.import_module(f".{name}", __name__)
+    if name == "StabilityExplorer":
+        return importlib.import_module(".explorer", __name__).StabilityExplorer
     raise AttributeError(f"module 'railstab' has no attribute {name!r}")
 
 
@@ -64,4 +68,5 @@ __all__ = [
     "ms",
     "root_locus",
     "sweep",
+    "StabilityExplorer",
 ]

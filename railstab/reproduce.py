@@ -46,6 +46,7 @@ import math
 import multiprocessing
 import os
 import re
+import signal
 import sys
 import threading
 import time
@@ -94,7 +95,9 @@ def process_pool(workers: int | None = None) -> ProcessPoolExecutor:
     try:
         for k in _BLAS_ENV:
             os.environ.setdefault(k, "1")
-        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
+        pool = ProcessPoolExecutor(
+            workers, mp_context=multiprocessing.get_context("spawn"), initializer=_ignore_interrupts
+        )
         # a spawning pool starts a worker per submit while none is idle: start them all now, while the
         # environment holds the thread limits
         for f in [pool.submit(os.getpid) for _ in range(workers)]:
@@ -106,6 +109,13 @@ def process_pool(workers: int | None = None) -> ProcessPoolExecutor:
             else:
                 os.environ[k] = v
     return pool
+
+
+def _ignore_interrupts() -> None:
+    """Workers leave Ctrl-C to the parent: Jupyter sends SIGINT to a kernel's
+    whole process group (on interrupt and shutdown), and an idle worker would
+    print a KeyboardInterrupt traceback of its own and break the pool."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 class _InlineExecutor(Executor):
