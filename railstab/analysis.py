@@ -33,7 +33,7 @@ from .results import (
     ms,
     provenance_of,
 )
-from .sparse_eigen import QuadraticPencil, SparseSearchFailed, default_band_hz, refine_root, sparse_critical_search
+from .sparse_eigen import QuadraticPencil, SparseSearchFailed, refine_root, sparse_critical_search
 from .threads import single_blas_thread
 
 __all__ = [
@@ -272,8 +272,10 @@ def critical_speed(
         ``"auto"``: dense up to :data:`SPARSE_THRESHOLD_DOF` coordinates
         (about 32 cars), sparse above.
     band_hz : (float, float), optional
-        Sparse method: the frequency band searched (default
-        :data:`railstab.sparse_eigen.DEFAULT_BAND_HZ`).
+        Sparse method: the frequency band searched, Hz, ``0 <= low < high
+        <= MAX_BAND_HZ`` (default: at each speed,
+        :func:`railstab.sparse_eigen.default_band_hz`, 0.1 Hz to above a
+        free wheelset's kinematic frequency at that speed).
     """
     lo, hi = _check_range(speed_range)
     tolerance = _finite("tolerance", tolerance)
@@ -298,7 +300,7 @@ def critical_speed(
         method = "sparse" if model.n_dof > SPARSE_THRESHOLD_DOF else "dense"
     if method == "sparse":
         try:
-            found = sparse_critical_search(model, lo, hi, tolerance, band or default_band_hz(model, hi), step)
+            found = sparse_critical_search(model, lo, hi, tolerance, band, step)
         except SparseSearchFailed as failure:
             # the dense method sees every root: slower, never a doubtful answer
             found = _DenseSearch(model, lo, hi, tolerance, step).run()

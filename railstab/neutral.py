@@ -64,12 +64,20 @@ class NeutralRoots:
     ----------
     stiffness_nullity : int
         Dimension of the null space of ``K``: roots at ``s = 0`` at every speed.
+    diverging : bool
+        ``det K < 0``: an odd number of real positive roots at every speed
+        (a static divergence).  The product of the 2n roots is
+        ``det K / det M`` with ``det M > 0``; complex pairs and negative real
+        roots leave its sign to the count of positive real roots.  K does not
+        depend on the speed and a real root changes sign only through
+        ``s = 0``, so no speed changes this.
     scale : float
         ``ω_ref`` (1/s), the square root of the largest singular value of the
         mass-normalised stiffness.
     """
 
     stiffness_nullity: int
+    diverging: bool
     scale: float
     _right: np.ndarray  # mass-normalised null vectors of K (n × r), or n × 0
     _left: np.ndarray
@@ -134,6 +142,8 @@ def neutral_roots(M: Any, K: Any) -> NeutralRoots:
     if nullity:
         U, _, Vh = scipy.linalg.svd(Kn, check_finite=False)
         right, left = Vh[n - nullity:].conj().T, U[:, n - nullity:]
+        diverging = False  # det K = 0: the count of real roots is not told by its sign
     else:
         right = left = np.zeros((n, 0))
-    return NeutralRoots(nullity, float(np.sqrt(top)), right, left, root)
+        diverging = bool(np.linalg.slogdet(Kn)[0] < 0)
+    return NeutralRoots(nullity, diverging, float(np.sqrt(top)), right, left, root)

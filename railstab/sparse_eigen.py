@@ -66,10 +66,14 @@ __all__ = [
 ]
 
 #: Frequency band (Hz) searched by default, before :func:`default_band_hz`
-#: widens it for the model: from 0 (real roots: a slow drift or a static
-#: divergence) to above the hunting frequencies of trucks at the top of the
-#: default speed range (~4 Hz at 600 km/h).
-DEFAULT_BAND_HZ = (0.0, 5.0)
+#: widens it for the model: from below the carbody modes (~0.3 Hz) to above
+#: the hunting frequencies of trucks at the top of the default speed range
+#: (~4 Hz at 600 km/h).  Real roots need no band of their own: one changes
+#: sign only through s = 0, where Q(0) = K does not depend on the speed (an
+#: odd number unstable at every speed shows as det K < 0,
+#: :class:`railstab.neutral.NeutralRoots`); otherwise unstable real roots
+#: come in pairs from a complex pair that crossed the axis at ω ≠ 0.
+DEFAULT_BAND_HZ = (0.1, 5.0)
 #: Margin of the default band over a free wheelset's kinematic frequency.
 KINEMATIC_MARGIN = 1.25
 #: A root whose estimated error (condition number × backward error) exceeds
@@ -84,14 +88,15 @@ class SparseSearchFailed(RuntimeError):
     why); :func:`railstab.critical_speed` then uses the dense method."""
 
 
-def default_band_hz(model: Any, top_speed: float) -> tuple[float, float]:
-    """The band the sparse search covers by default (Hz): from 0 to the
-    larger of ``DEFAULT_BAND_HZ[1]`` and ``KINEMATIC_MARGIN`` times the
-    kinematic (Klingel) frequency ``V/(2π) √(λ/(r_0 a))`` of a free wheelset
-    at ``top_speed``, the highest frequency a wheelset or truck can hunt at
-    (a truck's rigid-frame kinematic frequency is lower)."""
+def default_band_hz(model: Any, speed: float) -> tuple[float, float]:
+    """The band the sparse search covers by default at ``speed`` (Hz): from
+    ``DEFAULT_BAND_HZ[0]`` to the larger of ``DEFAULT_BAND_HZ[1]`` and
+    ``KINEMATIC_MARGIN`` times the kinematic (Klingel) frequency
+    ``V/(2π) √(λ/(r_0 a))`` of a free wheelset at ``speed``, the highest
+    frequency a wheelset or truck can hunt at (a truck's rigid-frame
+    kinematic frequency is lower)."""
     p = model.params
-    klingel = top_speed / (2 * math.pi) * math.sqrt(max(p.lam, 0.0) / (p.r_0 * p.a))
+    klingel = speed / (2 * math.pi) * math.sqrt(max(p.lam, 0.0) / (p.r_0 * p.a))
     return DEFAULT_BAND_HZ[0], max(DEFAULT_BAND_HZ[1], KINEMATIC_MARGIN * klingel)
 
 
@@ -681,7 +686,7 @@ def _descend(pencil: QuadraticPencil, root: Root, lo: float, tol: float, counts:
 
 
 def sparse_critical_search(
-    model: Any, lo: float, hi: float, tol: float, band_hz: tuple[float, float], scan_step: float
+    model: Any, lo: float, hi: float, tol: float, band_hz: tuple[float, float] | None, scan_step: float
 ) -> Finding:
     """The sparse critical-speed search of :func:`railstab.analysis.critical_speed`.
 
@@ -714,11 +719,15 @@ def sparse_critical_search(
     """
     pencil = QuadraticPencil.from_model(model, sparse=True)
     neutral = neutral_roots(pencil.M, pencil.K)
-    band = (2 * math.pi * band_hz[0], 2 * math.pi * band_hz[1])
+    def band_at(v: float) -> tuple[float, float]:
+        """The band (Hz) at speed ``v``: the caller's, or the default for ``v``."""
+        return band_hz if band_hz is not None else default_band_hz(model, v)
+
+
     counts = {"sparse_spectra": 0, "partial": 0, "arnoldi_runs": 0, "factorizations": 0}
     warnings = [
-        f"sparse search: roots were searched only near the imaginary axis between {band_hz[0]:g} and "
-        f"{band_hz[1]:g} Hz; a root crossing outside this band would be missed",
+        f"sparse search: roots were searched only near the imaginary axis between {band_at(lo)[0]:g} and "
+        f"{band_at(hi)[1]:g} Hz (at most); a root crossing outside this band would be missed",
     ]
     hint: list = []
     # roots per disk: measured (2-core machine, one BLAS thread), 80 cuts the
@@ -729,13 +738,14 @@ def sparse_critical_search(
 
     def spectrum(v: float) -> NearAxisSpectrum:
         nonlocal hint
-        s = near_axis_spectrum(pencil, v, band, k=k, hint=hint, neutral=neutral)
+        f_lo, f_hi = band_at(v)
+        s = near_axis_spectrum(pencil, v, (2 * math.pi * f_lo, 2 * math.pi * f_hi), k=k, hint=hint, neutral=neutral)
         counts["sparse_spectra"] += 1
         counts["arnoldi_runs"] += s.arnoldi_runs
         counts["factorizations"] += s.factorizations
         hint = s.disks
         if not s.covered:
-            raise SparseSearchFailed(f"could not cover the band {band_hz[0]:g}-{band_hz[1]:g} Hz at {v * 3.6:.1f} km/h")
+            raise SparseSearchFailed(f"could not cover the band {f_lo:g}-{f_hi:g} Hz at {v * 3.6:.1f} km/h")
         for r in s.unresolved:
             if r.value.real > -0.1:
                 warnings.append(
@@ -809,6 +819,10 @@ def sparse_critical_search(
         return "crossing", best
 
     with single_blas_thread():
+        if neutral.diverging:
+            # a real root is unstable at every speed, wherever it is: the dense
+            # search finds and reports it at the lower end in one solve
+            raise SparseSearchFailed("found det K < 0, a static divergence at every speed")
         # the lower end first: a model already unstable there needs no more
         s_lo = spectrum(lo)
         if unstable(s_lo):

@@ -87,5 +87,5 @@ def test_default_band_reaches_above_the_wheelset_kinematic_frequency(base):
     model = rs.Trainset(base.replace(lam=0.06), 40)
     lo, hi = railstab.sparse_eigen.default_band_hz(model, rs.ms(600.0))
     klingel = rs.ms(600.0) / (2 * np.pi) * np.sqrt(0.06 / (base.r_0 * base.a))
-    assert lo == 0.0
+    assert lo == railstab.sparse_eigen.DEFAULT_BAND_HZ[0]
     assert hi >= klingel
