@@ -136,6 +136,5 @@ def test_cli_100_cars_zero_secondary_lateral_stiffness(capsys):
     assert printed["outcome"] == "critical"
     assert printed["frequency_hz"] > 1.0  # a hunting root, not the neutral lateral translation
     model = rs.Trainset(rs.baseline().replace(k_sy=0.0), 100)
-    result = rs.critical_speed(model)
-    assert printed["critical_speed_kmh"] == pytest.approx(result.speed_kmh, abs=1e-9)
-    _dense_confirms_bracket(model, result)
+    printed_root = SimpleNamespace(bracket=tuple(printed["bracket_ms"]), eigenvalue=complex(*printed["eigenvalue"]))
+    _dense_confirms_bracket(model, printed_root)
