@@ -425,7 +425,8 @@ class CriticalSpeedResult:
             )
         if self.outcome == "stable":
             return (
-                f"stable over {lo}-{hi} km/h (least damped root {_fixed(self.damping_ratio, 4)} at {hi} km/h)"
+                f"stable over {lo}-{hi} km/h (least damped root at {hi} km/h: {_fixed(self.frequency_hz, 3)} Hz, "
+                f"damping ratio {_fixed(self.damping_ratio, 4)})"
             )
         kind = (
             "a non-oscillatory divergence" if self.frequency_hz == 0.0 else f"{_fixed(self.frequency_hz, 3)} Hz"
