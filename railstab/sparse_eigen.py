@@ -691,11 +691,11 @@ def sparse_critical_search(
     """The sparse critical-speed search of :func:`railstab.analysis.critical_speed`.
 
     1. Near-axis spectrum (:func:`near_axis_spectrum`) at ``lo``: an
-       unstable root there gives ``"unstable_at_lower_end"``.  Then at
-       ``hi``; no unstable root there: the spectrum is also checked on the
-       coarse grid of spacing at most ``scan_step`` (the dense search's),
-       and the outcome is ``"stable"`` if none is unstable.
-    2. Every assessed unstable root is followed down in speed to its
+       unstable root there gives ``"unstable_at_lower_end"``.  Then up the
+       coarse grid of spacing at most ``scan_step`` (the dense search's)
+       to the first speed with an unstable root; none up to ``hi``: the
+       outcome is ``"stable"``.
+    2. Every assessed unstable root of that speed is followed down to its
        crossing (:func:`_descend`, one-root refinements) and the lowest
        crossing ``r`` is kept.
     3. At ``V_c = r − tol/8`` one disk centred on that root's frequency
@@ -704,9 +704,9 @@ def sparse_critical_search(
        verified stable on the whole near-axis spectrum and ``V_c + tol``
        unstable by the followed root; if the full spectrum shows another
        unstable root, back to step 2.
-    4. The grid speeds below ``V_c`` are checked in turn; a root unstable
-       at one of them (a window that closes again below ``V_c``) is
-       followed down, back to step 2.
+    4. A grid speed below ``V_c`` not checked yet is checked in turn; a
+       root unstable at one of them (a window that closes again below
+       ``V_c``) is followed down, back to step 2.
 
     The neutral roots (:mod:`railstab.neutral`) are never taken for
     unstable ones.  A search that cannot cover the band or does not settle
@@ -828,20 +828,22 @@ def sparse_critical_search(
         if unstable(s_lo):
             return found("unstable_at_lower_end", None, None, max(unstable(s_lo), key=lambda r: r.value.real))
         checked = {lo}
-        s_hi = spectrum(hi)
-        # the disks of the top speed misplace those of V_c (the hunting
-        # cluster has moved): 200 cars, 22 ARPACK runs with them, 15 without
-        hint = []
-        candidates = unstable(s_hi)
-        if not candidates:
-            candidates = unstable_on_grid(hi)
-            if not candidates:
-                warnings.append(
-                    f"stability was checked on a grid of {len(grid)} speeds only; an unstable window between "
-                    "them would be missed"
-                )
-                best = max(s_hi.assessed, key=lambda r: r.value.real)
-                return found("stable", None, None, best)
+        # up the grid, as the dense search goes: the first unstable grid speed
+        # gives the roots to follow down, and every grid speed below it is stable
+        last = s_lo
+        for v in grid[1:]:
+            last = spectrum(v)
+            checked.add(v)
+            candidates = unstable(last)
+            if candidates:
+                break
+        else:
+            warnings.append(
+                f"stability was checked on a grid of {len(grid)} speeds only; an unstable window between "
+                "them would be missed"
+            )
+            best = max(last.assessed, key=lambda r: r.value.real)
+            return found("stable", None, None, best)
         for _ in range(16):
             where, root = lowest_crossing(candidates)
             if where == "below":
