@@ -9,13 +9,13 @@ tests.
 import contextlib
 import io
 import os
-import signal
 import subprocess
 import sys
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from time_bounds import time_bound
 
 from railstab.cli import main
 from railstab.parameters import Parameters
@@ -58,22 +58,6 @@ speed_range = st.one_of(
 token = st.one_of(st.sampled_from(OPTIONS + VALUES), number, setting, speed_range)
 
 TIME_BOUND_S = 120
-
-
-@contextlib.contextmanager
-def time_bound(seconds):
-    """Fail (instead of hanging) when a run takes longer than ``seconds``."""
-
-    def expired(signum, frame):
-        raise TimeoutError(f"the run took longer than {seconds} s")
-
-    previous = signal.signal(signal.SIGALRM, expired)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
 
 
 def run(argv):

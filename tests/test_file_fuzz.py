@@ -6,12 +6,12 @@ another exception, within a time bound; through the command line, exit status
 import contextlib
 import io
 import os
-import signal
 import warnings
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from time_bounds import time_bound
 
 import railstab as rs
 from railstab.cli import main
@@ -20,20 +20,6 @@ from railstab.parameters import MAX_FILE_BYTES, Parameters
 
 NAMES = Parameters.names()
 SETTINGS = settings(max_examples=120, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
-
-
-@contextlib.contextmanager
-def time_bound(seconds=30):
-    def expired(signum, frame):
-        raise TimeoutError(f"reading took longer than {seconds} s")
-
-    previous = signal.signal(signal.SIGALRM, expired)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
 
 
 def toml_number():
@@ -78,7 +64,7 @@ texts = st.one_of(structured, with_table, st.text(max_size=400), deep, deep_tabl
 def read(path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        with time_bound():
+        with time_bound(30, "reading"):
             try:
                 return rs.load_toml(path)
             except ParameterError as exc:
