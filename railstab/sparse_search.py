@@ -61,6 +61,14 @@ ROOTS_PER_DISK = 0
 RETRY_RESTARTS = 300
 
 
+#: Roots of a stable grid speed followed up towards the next one, in the
+#: order of their predicted crossings (:func:`sparse_critical_search`).
+PREDICTED_ROOTS = 2
+#: A root is followed only if its tangent predicts a crossing below this
+#: times the next grid speed.
+PREDICTION_REACH = 1.5
+
+
 class SparseSearchFailed(RuntimeError):
     """The sparse search could not give a verified answer (the message says
     why); :func:`railstab.critical_speed` then uses the dense method."""
@@ -110,9 +118,12 @@ TOP_GAP = 1.03
 def _top_roots(hint: Sequence[Disk] | None, top_k: int) -> int:
     """Roots for the top disk: up to the widest gap of the previous speed's
     top disk (ratio at least :data:`TOP_GAP`), else ``top_k``."""
-    prev = next((d for d in (hint or ()) if d.top and len(d.distances) > 1), None)
+    prev = next((d for d in (hint or ()) if d.top and d.distances), None)
     if prev is None:
         return top_k
+    if len(prev.distances) == 1:
+        # the previous speed asked for the one root before its gap: again
+        return 1
     d = np.asarray(prev.distances)
     ratios = d[1:] / np.maximum(d[:-1], 1e-300)
     j = int(np.argmax(ratios))
@@ -268,6 +279,10 @@ def near_axis_spectrum(
                 u = max(u, d.omega + d.radius)
         return u
 
+    def gap_end(u: float) -> float:
+        """Where coverage starts again above the gap that begins at ``u``."""
+        return min([d.omega - d.radius for d in disks if d.omega - d.radius > u] + [hi])
+
     def assess(vals: np.ndarray, vecs: np.ndarray, basis: QuadraticPencil) -> tuple[np.ndarray, list, list]:
         """Refine the least damped roots of a disk (upper half plane, within
         0.1 1/s of its top, at most 6); return the other raw values and the
@@ -318,7 +333,10 @@ def near_axis_spectrum(
                     c, hint_gamma = cand, cand_gamma
                     break
             if c is None:
-                c = u + 0.8 * guess_r
+                # a gap narrower than the disk expected: centred on it, so
+                # that a disk smaller than the last closes it at once
+                end = gap_end(u)
+                c = 0.5 * (u + end) if end - u < 1.6 * guess_r else u + 0.8 * guess_r
             if hint_gamma == 0.0:
                 hint_gamma = last_gamma
             if hint_gamma != 0.0:
@@ -420,23 +438,37 @@ def _dedupe_values(values: np.ndarray) -> np.ndarray:
     return np.array(out, complex)
 
 
-def _descend(pencil: QuadraticPencil, root: Root, lo: float, tol: float, counts: dict) -> tuple[str, Root]:
-    """Follow an unstable ``root`` down in speed to its crossing by Newton
-    steps on ``Re s(V)`` (each a refinement in the root's own basis, steps
-    at most 50 km/h so that the predicted root stays the nearest).
+#: A crossing is settled when a Newton step on ``Re s(V)`` is below the
+#: tolerance divided by this: far below the tolerance, so that the speed
+#: returned does not depend on the path the root was followed by (down
+#: from an unstable grid speed, or up from a stable one), and one Newton
+#: step beyond the tolerance/50 the dense search stops at (the steps
+#: converge quadratically).
+CROSSING_SETTLED = 2000.0
 
-    Returns ``("crossing", root near the crossing)`` or
-    ``("below", root at lo)`` when it is still unstable at ``lo``.
+
+def _descend(
+    pencil: QuadraticPencil, root: Root, lo: float, tol: float, counts: dict, hi: float = math.inf
+) -> tuple[str, Root]:
+    """Follow ``root`` in speed to its crossing by Newton steps on
+    ``Re s(V)`` (each a refinement in the root's own basis, steps at most
+    50 km/h so that the predicted root stays the nearest): down from an
+    unstable root, up from a stable one.
+
+    Returns ``("crossing", root near the crossing)``, ``("below", root at
+    lo)`` when it is still unstable at ``lo``, or ``("above", root at hi)``
+    when it is still stable at ``hi``.
     """
     max_step = 50.0 / 3.6
     for _ in range(40):
         slope = root.slope.real
         if not (np.isfinite(slope) and slope > 0):
-            nxt = root.speed - max_step
+            # a stable root followed up towards ``hi`` keeps going up; otherwise down
+            nxt = root.speed + max_step if (root.value.real < 0 and hi < math.inf) else root.speed - max_step
         else:
             nxt = root.speed - root.value.real / slope
-        nxt = min(max(nxt, root.speed - max_step, lo), root.speed + max_step)
-        if abs(nxt - root.speed) < tol / 50:
+        nxt = min(max(nxt, root.speed - max_step, lo), root.speed + max_step, hi)
+        if abs(nxt - root.speed) < tol / CROSSING_SETTLED:
             return "crossing", root
         basis = pencil.weighted(root.gamma)
         new = refine_root(basis, nxt, root.value + root.slope * (nxt - root.speed), root.right, root.left)
@@ -446,6 +478,8 @@ def _descend(pencil: QuadraticPencil, root: Root, lo: float, tol: float, counts:
         root = new
         if nxt == lo and root.value.real >= 0:
             return "below", root
+        if nxt == hi and root.value.real < 0:
+            return "above", root
     return "crossing", root
 
 
@@ -494,13 +528,14 @@ def sparse_critical_search(
         f"{band_at(hi)[1]:g} Hz (at most); a root crossing outside this band would be missed",
     ]
     hint: list = []
-    # roots per disk, measured (2-core machine under load, one BLAS thread,
-    # the lean pencil): ARPACK's own work grows fast with k (a disk of the
-    # hunting cluster at 100 cars: 0.03 s with k = 24, 0.6 s with k = 80), so
-    # 100 cars take 9.3 s with 24 and 19.0 s with 80; at 200 cars the
-    # clusters of 200 roots need so many more disks with 24 that 40 is
-    # cheaper (90 s against 167 s in the same run)
-    k = ROOTS_PER_DISK if ROOTS_PER_DISK else (24 if pencil.n <= 1200 else 40)
+    # roots per disk, measured (idle 2-core machine, one BLAS thread): a
+    # disk's Arnoldi cost is set by ARPACK's orthogonalisation, which grows
+    # with k, while its radius grows slowly with k inside a cluster and
+    # hardly at all where the nearest roots are a distant cluster (200 cars,
+    # 233 km/h, 0.93 Hz: radius 1.526 with k = 16 in 0.22 s, 1.680 with
+    # k = 40 in 0.38 s).  Whole search, 200 cars: 11.1 s with 24, 12.7 s with
+    # 16, 14.0 s with 40, once gaps are closed by a disk centred on them.
+    k = ROOTS_PER_DISK if ROOTS_PER_DISK else 24
 
     def spectrum(v: float) -> NearAxisSpectrum:
         nonlocal hint
@@ -559,6 +594,26 @@ def sparse_critical_search(
 
     grid = np.linspace(lo, hi, max(2, int(math.ceil((hi - lo) / scan_step - 1e-9))) + 1)
 
+    def predicted_crossing(s: NearAxisSpectrum, below: float) -> Root | None:
+        """A root of the stable spectrum ``s`` followed up in speed to its
+        crossing under ``below``: of the assessed roots whose tangent in
+        ``u = 1/V`` reaches the axis under ``PREDICTION_REACH`` times
+        ``below``, the :data:`PREDICTED_ROOTS` predicted to cross first are
+        followed (:func:`_descend`); the lowest crossing, or None."""
+        rising = []
+        for r in s.assessed:
+            g = -(r.speed**2) * r.slope.real  # d Re s/du
+            if np.isfinite(g) and g < 0 and r.value.real < 0:
+                u = 1.0 / r.speed - r.value.real / g
+                if u > 0 and 1.0 / u < PREDICTION_REACH * below:
+                    rising.append((1.0 / u, r))
+        best = None
+        for _, r in sorted(rising, key=lambda t: t[0])[:PREDICTED_ROOTS]:
+            where, r = _descend(pencil, r, s.speed, tol, counts, hi=below)
+            if where == "crossing" and r.speed < below - tol and (best is None or r.speed < best.speed):
+                best = r
+        return best
+
     def unstable_on_grid(below: float) -> list:
         """The unstable roots at the lowest grid speed under ``below`` not yet
         checked where any are (the speeds under it are then stable)."""
@@ -599,9 +654,18 @@ def sparse_critical_search(
             return found("unstable_at_lower_end", None, None, max(unstable(s_lo), key=lambda r: r.value.real))
         checked = {lo}
         # up the grid, as the dense search goes: the first unstable grid speed
-        # gives the roots to follow down, and every grid speed below it is stable
+        # gives the roots to follow down, and every grid speed below it is
+        # stable.  Before the spectrum of the next grid speed, the roots the
+        # last one predicts to cross first are followed up to it: one that
+        # crosses on the way gives the crossing to verify, and the spectrum
+        # at the first unstable grid speed is not needed (the verification
+        # below is the same whichever way the root was found)
         last = s_lo
         for v in grid[1:]:
+            crossing = predicted_crossing(last, v)
+            if crossing is not None:
+                candidates = [crossing]
+                break
             last = spectrum(v)
             checked.add(v)
             candidates = unstable(last)
