@@ -69,6 +69,22 @@ PREDICTED_ROOTS = 2
 PREDICTION_REACH = 1.5
 
 
+#: ARPACK restarts a disk is given before it is run again with a larger
+#: basis (:func:`_arnoldi_disk`); the slowest regular disks of the
+#: baseline at 20-200 cars converge in about 45.
+DISK_RESTARTS = 60
+#: ARPACK restarts allowed to the one-root top disk tried when the
+#: previous speed shows no gap: a root separated from the rest converges in
+#: a few (200 cars, 141.67 km/h: 44 operator products, against 1,529 for
+#: ten roots); one inside a cluster does not, and the top disk then asks
+#: for ``top_k`` roots.
+TOP_PROBE_RESTARTS = 6
+
+
+class _OverBudget(Exception):
+    """A disk tried within a budget of restarts did not converge in it."""
+
+
 class SparseSearchFailed(RuntimeError):
     """The sparse search could not give a verified answer (the message says
     why); :func:`railstab.critical_speed` then uses the dense method."""
@@ -117,17 +133,19 @@ TOP_GAP = 1.03
 
 def _top_roots(hint: Sequence[Disk] | None, top_k: int) -> int:
     """Roots for the top disk: up to the widest gap of the previous speed's
-    top disk (ratio at least :data:`TOP_GAP`), else ``top_k``."""
+    top disk (ratio at least :data:`TOP_GAP`); 0 when that speed shows no
+    gap: then one root is tried within :data:`TOP_PROBE_RESTARTS`, and
+    ``top_k`` if it does not converge in them."""
     prev = next((d for d in (hint or ()) if d.top and d.distances), None)
     if prev is None:
-        return top_k
+        return 0
     if len(prev.distances) == 1:
         # the previous speed asked for the one root before its gap: again
         return 1
     d = np.asarray(prev.distances)
     ratios = d[1:] / np.maximum(d[:-1], 1e-300)
     j = int(np.argmax(ratios))
-    return j + 1 if ratios[j] >= TOP_GAP else top_k
+    return j + 1 if ratios[j] >= TOP_GAP else 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -179,7 +197,13 @@ class NearAxisSpectrum:
 
 
 def _arnoldi_disk(
-    pencil: QuadraticPencil, speed: float, omega: float, k: int, tol: float = 1e-11
+    pencil: QuadraticPencil,
+    speed: float,
+    omega: float,
+    k: int,
+    tol: float = 1e-11,
+    budget: int | None = None,
+    restarts: int | None = DISK_RESTARTS,
 ) -> tuple[np.ndarray, np.ndarray, float]:
     """The ``k`` roots nearest ``1j*omega``: values, displacement vectors,
     radius (ARPACK's relative residual ``tol``; above 1e-11 the radius is
@@ -203,9 +227,30 @@ def _arnoldi_disk(
     rng = np.random.default_rng(2024)
     v0 = rng.standard_normal(2 * n) + 1j * rng.standard_normal(2 * n)
     ncv = min(2 * n, max(2 * kk + 1, kk + 20))
-    try:
-        mu, X = spla.eigs(A, k=kk, which="LM", tol=tol, v0=v0, ncv=ncv)
-    except spla.ArpackNoConvergence:
+    if budget is not None:
+        try:
+            mu, X = spla.eigs(A, k=kk, which="LM", tol=tol, v0=v0, ncv=ncv, maxiter=budget)
+        except spla.ArpackNoConvergence:
+            raise _OverBudget from None
+        return shift + 1.0 / mu, X[:n], float(np.abs(1.0 / mu).max()) * (1.0 - (100 * tol if tol > 1e-11 else 0.0))
+    mu = X = None
+    if restarts is not None:
+        # a disk whose k-th and next roots are at almost the same distance
+        # stalls with 2k + 1 basis vectors and converges at once with 3k + 1
+        # (50 cars, 305.55 km/h, 1.97 Hz: distances 3.1915 and 3.1917,
+        # 12,327 operator products against 200): both within a budget first
+        for basis in (ncv, min(2 * n, 3 * kk + 1)):
+            try:
+                mu, X = spla.eigs(A, k=kk, which="LM", tol=tol, v0=v0, ncv=basis, maxiter=restarts)
+                break
+            except spla.ArpackNoConvergence:
+                mu = X = None
+    if mu is None:
+        try:
+            mu, X = spla.eigs(A, k=kk, which="LM", tol=tol, v0=v0, ncv=ncv)
+        except spla.ArpackNoConvergence:
+            mu = None
+    if mu is None:
         try:
             mu, X = spla.eigs(A, k=kk, which="LM", tol=1e-9, v0=v0, ncv=min(2 * n, 3 * kk + 1), maxiter=RETRY_RESTARTS)
         except spla.ArpackNoConvergence:
@@ -300,9 +345,22 @@ def near_axis_spectrum(
         return rest, good, bad
 
     def arnoldi(basis: QuadraticPencil, c: float) -> tuple[np.ndarray, np.ndarray, float]:
+        nonlocal kk
         work["runs"] += 1
         work["lu"] += 1
-        return _arnoldi_disk(basis, speed, c, kk, TOP_TOLERANCE if is_top else 1e-11)
+        tolerance = TOP_TOLERANCE if is_top else 1e-11
+        if kk == 0:
+            try:
+                out = _arnoldi_disk(basis, speed, c, 1, tolerance, budget=TOP_PROBE_RESTARTS)
+                kk = 1
+                return out
+            except _OverBudget:
+                kk = top_k if top_k is not None else k
+                work["runs"] += 1
+                work["lu"] += 1
+        # the top disk's nearest roots are often a distant cluster, on which
+        # ARPACK converges slowly for any k: no budget
+        return _arnoldi_disk(basis, speed, c, kk, tolerance, restarts=None if is_top else DISK_RESTARTS)
 
     kk, is_top = k, False
     centres = [(d.omega, d.gamma) for d in hint] if hint else []
