@@ -240,12 +240,14 @@ def critical_speed(
     Sparse method (long consists; :mod:`railstab.sparse_search`)
         Shift-invert Arnoldi on the sparse linearised pencil, disks along
         the imaginary axis covering ``band_hz``, ill-conditioned hunting
-        roots computed in an exponentially weighted basis.  The unstable
-        roots at the top of the range are followed down in speed to their
-        crossings, and the lowest crossing is verified as above, σ at
-        ``V_c`` on every root in the covered band.  Roots outside the band,
-        and unstable windows that close again below the top of the range,
-        are not seen: the result's ``warnings`` say so.
+        roots computed in an exponentially weighted basis.  The same
+        coarse grid is walked up; the roots predicted to cross first are
+        followed up from the last stable grid speed (or the unstable roots
+        of the first unstable one down) to their crossings, and the lowest
+        crossing is verified as above, σ at ``V_c`` on every root in the
+        covered band and at every grid speed below it.  Roots outside the
+        band, and unstable windows narrower than the grid, are not seen:
+        the result's ``warnings`` say so.
 
     Parameters
     ----------

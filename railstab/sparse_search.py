@@ -118,6 +118,12 @@ class Disk:
     distances: tuple[float, ...] = ()
 
 
+#: ARPACK's relative residual on a disk: its least damped roots are
+#: refined to working precision all the same (:func:`refine_root`), and the
+#: others need only be told apart from the axis and placed inside or outside
+#: the radius, which is shrunk by 100 times this (200 cars: 11,708 operator
+#: products against 13,350 at 1e-11).
+DISK_TOLERANCE = 1e-8
 #: ARPACK's tolerance on the top-of-band disk: its roots are far from the
 #: hunting clusters and the least damped of them are refined all the same;
 #: its radius is shrunk by 100 times this (200 cars, 50 km/h: 2,878 operator
@@ -201,14 +207,16 @@ def _arnoldi_disk(
     speed: float,
     omega: float,
     k: int,
-    tol: float = 1e-11,
+    tol: float = DISK_TOLERANCE,
     budget: int | None = None,
     restarts: int | None = DISK_RESTARTS,
 ) -> tuple[np.ndarray, np.ndarray, float]:
     """The ``k`` roots nearest ``1j*omega``: values, displacement vectors,
-    radius (ARPACK's relative residual ``tol``; above 1e-11 the radius is
-    shrunk by a hundred times ``tol``, more than a well-conditioned root
-    moves with that residual)."""
+    radius (ARPACK's relative residual ``tol``; the radius is shrunk by a
+    hundred times ``tol``, more than a well-conditioned root moves with
+    that residual).  ``budget``: restarts allowed to a trial run, which
+    raises ``_OverBudget`` when they do not suffice; ``restarts``: those of
+    the first run before a larger basis is tried (None: no limit)."""
     n = pencil.n
     shift = 1j * omega
     C = pencil.damping(speed)
@@ -232,7 +240,7 @@ def _arnoldi_disk(
             mu, X = spla.eigs(A, k=kk, which="LM", tol=tol, v0=v0, ncv=ncv, maxiter=budget)
         except spla.ArpackNoConvergence:
             raise _OverBudget from None
-        return shift + 1.0 / mu, X[:n], float(np.abs(1.0 / mu).max()) * (1.0 - (100 * tol if tol > 1e-11 else 0.0))
+        return shift + 1.0 / mu, X[:n], float(np.abs(1.0 / mu).max()) * (1.0 - 100 * tol)
     mu = X = None
     if restarts is not None:
         # a disk whose k-th and next roots are at almost the same distance
@@ -260,7 +268,7 @@ def _arnoldi_disk(
                 f"{speed * 3.6:.1f} km/h (k = {kk}, twice)"
             ) from None
     values = shift + 1.0 / mu
-    radius = float(np.abs(1.0 / mu).max()) * (1.0 - (100 * tol if tol > 1e-11 else 0.0))
+    radius = float(np.abs(1.0 / mu).max()) * (1.0 - 100 * tol)
     return values, X[:n], radius
 
 
@@ -348,7 +356,7 @@ def near_axis_spectrum(
         nonlocal kk
         work["runs"] += 1
         work["lu"] += 1
-        tolerance = TOP_TOLERANCE if is_top else 1e-11
+        tolerance = TOP_TOLERANCE if is_top else DISK_TOLERANCE
         if kk == 0:
             try:
                 out = _arnoldi_disk(basis, speed, c, 1, tolerance, budget=TOP_PROBE_RESTARTS)
@@ -550,10 +558,18 @@ def sparse_critical_search(
        unstable root there gives ``"unstable_at_lower_end"``.  Then up the
        coarse grid of spacing at most ``scan_step`` (the dense search's)
        to the first speed with an unstable root; none up to ``hi``: the
-       outcome is ``"stable"``.
+       outcome is ``"stable"``.  Before each grid speed's spectrum, the
+       :data:`PREDICTED_ROOTS` roots of the last (stable) one whose tangent
+       in ``1/V`` predicts the earliest crossing are followed up towards
+       it (:func:`_descend`): a root that crosses on the way is taken to
+       step 3 directly, and the spectrum at the first unstable grid speed
+       is not computed.  The prediction saves work only; what is returned
+       is verified in steps 3 and 4 whichever way its root was found.
     2. Every assessed unstable root of that speed is followed down to its
        crossing (:func:`_descend`, one-root refinements) and the lowest
-       crossing ``r`` is kept.
+       crossing ``r`` is kept.  A crossing is settled when the Newton step
+       is below ``tol``/:data:`CROSSING_SETTLED`, so that the speed does
+       not depend on the way the root was followed.
     3. At ``V_c = r − tol/8`` one disk centred on that root's frequency
        (its cluster) is searched first; if roots there are still unstable,
        they are followed down in turn (step 2).  Otherwise ``V_c`` is
