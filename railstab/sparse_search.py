@@ -352,6 +352,8 @@ def near_axis_spectrum(
         rest = np.delete(vals, top)
         return rest, good, bad
 
+    kk, is_top = k, False  # the roots asked of the disk being computed, and whether it is the top one
+
     def arnoldi(basis: QuadraticPencil, c: float) -> tuple[np.ndarray, np.ndarray, float]:
         nonlocal kk
         work["runs"] += 1
@@ -370,7 +372,6 @@ def near_axis_spectrum(
         # ARPACK converges slowly for any k: no budget
         return _arnoldi_disk(basis, speed, c, kk, tolerance, restarts=None if is_top else DISK_RESTARTS)
 
-    kk, is_top = k, False
     centres = [(d.omega, d.gamma) for d in hint] if hint else []
     guess_r = (hi - lo) / 8
     last_gamma = 0.0  # the weight the last weighted disk needed: tried first for the next

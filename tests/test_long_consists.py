@@ -98,3 +98,51 @@ def test_dense_bisection_path_checks_the_conditioning_as_newton_does(base, monke
     doubtful = rs.critical_speed(model, method="dense")
     assert doubtful.speed == trusted.speed
     assert any("ill-conditioned" in w for w in doubtful.warnings)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("changes", [{}, {"C_sy": 5000.0}, {"lam": 0.05}])
+def test_predicted_crossing_gives_the_grid_walks_speed(base, changes, monkeypatch):
+    """The crossing followed up from the last stable grid speed and the one
+    followed down from the first unstable grid speed are certified alike
+    and settle to the same speed: both stop when a Newton step is below
+    tol/2000 = 5e-5 km/h, far below the 1e-3 km/h a user could see, on the
+    baseline, the low-speed window and the rear end truck's hunting."""
+    model = rs.Trainset(base.replace(**changes), 40)
+    predicted = rs.critical_speed(model, method="sparse")
+    monkeypatch.setattr(sparse_search, "PREDICTED_ROOTS", 0)
+    walked = rs.critical_speed(model, method="sparse")
+    assert predicted.outcome == walked.outcome == "critical"
+    assert predicted.speed_kmh == pytest.approx(walked.speed_kmh, abs=1e-4)
+    # the point of the prediction: never more spectra of the whole band
+    full = [r.eigensolve_counts["sparse_spectra"] for r in (predicted, walked)]
+    assert full[0] <= full[1]
+
+
+@pytest.mark.slow
+def test_disk_budgets_do_not_change_the_answer(base, monkeypatch):
+    """The restart budgets (a stalled disk run again with a larger basis,
+    the one-root top disk tried first) only save work: without them the
+    50-car speed is the same."""
+    model = rs.Trainset(base, 50)
+    budgeted = rs.critical_speed(model, method="sparse")
+    monkeypatch.setattr(sparse_search, "DISK_RESTARTS", None)
+    original = sparse_search._top_roots
+    monkeypatch.setattr(sparse_search, "_top_roots", lambda hint, top_k: original(hint, top_k) or top_k)
+    unbudgeted = rs.critical_speed(model, method="sparse")
+    assert budgeted.speed_kmh == pytest.approx(unbudgeted.speed_kmh, abs=1e-5)
+
+
+@pytest.mark.parametrize("gamma", [0.0, 0.02, -0.02, 0.04])
+@pytest.mark.parametrize(("speed_kmh", "f_hz"), [(50.0, 0.1), (50.0, 5.0), (233.0, 0.9), (305.0, 1.53), (600.0, 4.0)])
+def test_sparse_factor_of_q_is_backward_stable(base, gamma, speed_kmh, f_hz):
+    """The sparse LU of Q(s) (SuperLU, symmetric mode, minimum-degree order
+    of Q + Qᵀ, partial pivoting) solves with a backward error of a few
+    roundoffs, in plain and weighted bases, across the speeds and the band."""
+    p = QuadraticPencil.from_model(rs.Trainset(base, 40), sparse=True).weighted(gamma)
+    s, v = 2j * np.pi * f_hz, rs.ms(speed_kmh)
+    Q = p.matrix(s, v).astype(complex)
+    x0 = np.random.default_rng(1).standard_normal(p.n) + 0j
+    x = p.factor(s, v).solve(Q @ x0)
+    backward = np.linalg.norm(Q @ x - Q @ x0) / (spla.norm(Q, 1) * np.linalg.norm(x))
+    assert backward < 1e-14
