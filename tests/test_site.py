@@ -76,7 +76,7 @@ def test_docs_extra_holds_what_the_site_build_imports():
     def names(extra):
         return {re.split(r"[<>=!~;\[ ]", r, maxsplit=1)[0].lower() for r in extras[extra]}
 
-    needed = {"sphinx", "myst-nb", "sphinx-book-theme", "nbclient", "nbformat", "ipykernel"}
+    needed = {"sphinx", "myst-nb", "sphinx-book-theme", "jupyter-server-mathjax", "nbclient", "nbformat", "ipykernel"}
     assert needed <= names("docs")
     assert needed <= names("test"), "the CI installs only the test extra and builds the site in this test"
 
@@ -215,3 +215,25 @@ def test_every_figure_has_alt_text(site):
             if not alt or alt == src or re.fullmatch(r"\S+\.(png|svg|jpe?g|gif)", alt):
                 missing.append(f"{page_path.relative_to(out)}: <img src={src[:60]!r} alt={alt[:60]!r}>")
     assert not missing, f"{len(missing)} images without alt text:\n" + "\n".join(missing[:40])
+
+
+@pytest.mark.slow
+def test_formulas_need_no_network(site):
+    """MathJax is served from the site (_static/mathjax), so the formulas of
+    the notation page and of the notebooks render offline; no page loads
+    MathJax from another host.  (A page with widget outputs still names
+    the widget manager's CDN: widgets need a kernel and are not shown on
+    the site, README "The course site".)"""
+    out, _ = site
+    assert (out / "_static" / "mathjax" / "MathJax.js").is_file()
+    assert (out / "_static" / "mathjax" / "fonts" / "HTML-CSS").is_dir()
+    with_math = 0
+    for path in out.rglob("*.html"):
+        page = _parse(path)
+        scripts = [s for s in page.links if s.endswith(".js") or ".js?" in s]
+        remote = [s for s in scripts if s.startswith(("http:", "https:", "//"))]
+        assert not [s for s in remote if "mathjax" in s.lower()], path
+        if any("math" in c.split() for c in page.classes):
+            with_math += 1
+            assert any("_static/mathjax/MathJax.js" in s for s in scripts), path
+    assert with_math >= 5  # the notation page, the primer and the lessons use formulas

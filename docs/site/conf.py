@@ -1,5 +1,6 @@
 """Sphinx configuration of the course site (built by docs/site/build.py, which stages the sources)."""
 
+import shutil
 import sys
 from pathlib import Path
 
@@ -38,3 +39,32 @@ html_last_updated_fmt = ""
 html_static_path: list[str] = []
 # the download button offers each page's source (a notebook with its outputs)
 html_copy_source = True
+
+# MathJax from the site itself, not from a CDN: a reader offline (a lecture
+# room, a laptop on a train) sees formulas, not LaTeX source.  MathJax 2.7
+# with its fonts comes with the jupyter-server-mathjax package (docs extra);
+# it is copied to _static/mathjax when the build finishes.
+try:
+    import jupyter_server_mathjax
+
+    MATHJAX = Path(jupyter_server_mathjax.__file__).resolve().parent / "static"
+except ImportError:  # pragma: no cover - the docs extra installs it
+    MATHJAX = None
+if MATHJAX is not None and (MATHJAX / "MathJax.js").is_file():
+    mathjax_path = "mathjax/MathJax.js?config=TeX-AMS-MML_HTMLorMML-full"
+    # MyST's MathJax 3 options (window.MathJax = {options: ...}) would be
+    # taken by MathJax 2 for its whole configuration
+    myst_update_mathjax = False
+    # the package carries the STIX web fonts only (not MathJax's TeX fonts)
+    mathjax2_config = {
+        "HTML-CSS": {"availableFonts": [], "preferredFont": None, "webFont": "STIX-Web", "imageFont": None}
+    }
+
+
+def _copy_mathjax(app, exception) -> None:
+    if exception is None and MATHJAX is not None and app.builder.format == "html":
+        shutil.copytree(MATHJAX, Path(app.outdir) / "_static" / "mathjax", dirs_exist_ok=True)
+
+
+def setup(app):
+    app.connect("build-finished", _copy_mathjax)
