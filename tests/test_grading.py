@@ -342,7 +342,11 @@ def test_the_grader_warns_when_railstab_moves_the_key(course, monkeypatch):
     )
     assert check.returncode == 0 and "every key as frozen" in check.stdout, check.stdout + check.stderr
     moved = json.loads(json.dumps(keys))
-    moved["formulas"]["ex1"][0]["value"] *= 1.01
+    # a set of the pool that does not grade ada (the sets that do depend on
+    # this run's course secret: moving one of them would fail her honestly)
+    pool = len(keys["formulas"]["ex1"])
+    unused = min(set(range(pool)) - set(grading.student_sets(keys["secret"], "ada", "ex1", pool)))
+    moved["formulas"]["ex1"][unused]["value"] *= 1.01
     moved["railstab_version"] = "0.0.1"
     warnings = grading.verify_keys(moved, ["formulas"])
     assert any("0.0.1" in w for w in warnings) and any(w.startswith("ex1:") for w in warnings)
