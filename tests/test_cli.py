@@ -1,6 +1,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -8,6 +9,13 @@ import pytest
 from railstab.cli import UsageError, main
 from railstab.errors import InputError, LimitError, ParameterError
 from railstab.parameters import parameter_info
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def run(capsys, *argv):
@@ -303,3 +311,30 @@ def test_a_library_bug_exits_1_with_its_traceback():
     assert proc.returncode == 1
     assert "Traceback" in proc.stderr and "RuntimeError: an internal inconsistency" in proc.stderr
     assert "railstab: error" not in proc.stderr
+
+
+def test_ctrl_c_while_railstab_imports_is_one_line_and_130():
+    """The console script's entry point (_railstab_cli, outside the package)
+    catches an interrupt that arrives while numpy and scipy still import,
+    before railstab.cli's own handler runs: one line, status 130, no
+    traceback.  The interrupt is raised by the import itself, so the test
+    does not race a real signal against the import."""
+    code = (
+        "import builtins, sys\n"
+        "real = builtins.__import__\n"
+        "def slow(name, *a, **k):\n"
+        "    if name == 'railstab.cli': raise KeyboardInterrupt\n"
+        "    return real(name, *a, **k)\n"
+        "builtins.__import__ = slow\n"
+        "import _railstab_cli\n"
+        "_railstab_cli.main()\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=ROOT)
+    assert proc.returncode == 130
+    assert proc.stderr == "railstab: interrupted: stopped by the user\n"
+
+
+def test_console_script_is_the_interrupt_safe_entry_point():
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+    assert project["project"]["scripts"]["railstab"] == "_railstab_cli:main"
+    assert "_railstab_cli" in project["tool"]["setuptools"]["py-modules"]
