@@ -118,6 +118,9 @@ class Disk:
     distances: tuple[float, ...] = ()
 
 
+#: Roots of a disk refined and judged: those within this (1/s) of its
+#: least damped one, and of the axis (:func:`near_axis_spectrum`).
+ASSESS_WINDOW = 0.1
 #: ARPACK's relative residual on a disk: its least damped roots are
 #: refined to working precision all the same (:func:`refine_root`), and the
 #: others need only be told apart from the axis and placed inside or outside
@@ -338,11 +341,18 @@ def near_axis_spectrum(
 
     def assess(vals: np.ndarray, vecs: np.ndarray, basis: QuadraticPencil) -> tuple[np.ndarray, list, list]:
         """Refine the least damped roots of a disk (upper half plane, within
-        0.1 1/s of its top, at most 6); return the other raw values and the
-        reliable and unreliable refined roots."""
+        :data:`ASSESS_WINDOW` of its top, at most 6); return the other raw
+        values and the reliable and unreliable refined roots.  The least
+        damped is always refined (it judges the basis); the others only
+        if they lie within the window of the axis too: the roots below the
+        window are trusted to it raw, so a root further from the axis than
+        the window cannot be unstable either."""
         up = np.flatnonzero(vals.imag >= -1e-9 * np.abs(vals))
         order = up[np.argsort(-vals.real[up])] if up.size else up
-        top = [int(j) for j in order if vals.real[j] >= vals.real[order[0]] - 0.1][:6]
+        floor = vals.real[order[0]] - ASSESS_WINDOW if order.size else 0.0
+        top = [
+            int(j) for i, j in enumerate(order) if vals.real[j] >= floor and (i == 0 or vals.real[j] >= -ASSESS_WINDOW)
+        ][:6]
         good: list[Root] = []
         bad: list[Root] = []
         for j in top:
